@@ -1,0 +1,86 @@
+//! Mesh input: the first stage of the pipeline.
+//!
+//! Files are memory-mapped and decoded in place (see [`crate::storage::mmap`]); `-` reads
+//! standard input into memory. The format is recognised by the file's first bytes (`ply`,
+//! `OFF`), falling back on the extension, so that a mislabelled file still reads.
+
+pub mod off;
+pub mod ply;
+
+use std::path::Path;
+
+use crate::error::{Element, Error, Position, Result};
+use crate::mesh::Mesh;
+use crate::storage::Bytes;
+
+/// The input formats this crate reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Format {
+    /// Stanford PLY: ASCII, binary little-endian or binary big-endian.
+    Ply,
+    /// Object File Format (ASCII), the original ReebHanTun program's input.
+    Off,
+}
+
+impl Format {
+    /// Recognises the format from the first bytes of the data, or else from the file
+    /// extension.
+    pub fn detect(bytes: &[u8], path: &Path) -> Option<Format> {
+        let head = &bytes[..bytes.len().min(64)];
+        let text = String::from_utf8_lossy(head);
+        let first = text.split_ascii_whitespace().next().unwrap_or("");
+        if first == "ply" {
+            return Some(Format::Ply);
+        }
+        if first.ends_with("OFF") {
+            return Some(Format::Off);
+        }
+        match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
+            "ply" => Some(Format::Ply),
+            "off" => Some(Format::Off),
+            _ => None,
+        }
+    }
+}
+
+/// Reads the mesh in `path` (`-` for standard input), in the format its content shows.
+///
+/// # Errors
+/// [`Error::Open`] when the file cannot be read, [`Error::Input`] (naming the element and
+/// the byte or line) when its content is malformed.
+///
+/// # Complexity
+/// One pass over the file. Memory: the decoded arrays (24 bytes per vertex, 12 per
+/// triangle); the file itself is mapped, not copied (standard input is read into memory).
+pub fn read_mesh(path: &Path) -> Result<Mesh> {
+    let bytes = if path.as_os_str() == "-" {
+        Bytes::stdin()?
+    } else {
+        Bytes::open(path)?
+    };
+    read_bytes(&bytes, path, None)
+}
+
+/// Decodes a mesh from bytes; `path` names the data in error messages, and `format`
+/// overrides detection.
+pub fn read_bytes(bytes: &[u8], path: &Path, format: Option<Format>) -> Result<Mesh> {
+    if bytes.is_empty() {
+        return Err(Error::input(
+            path,
+            Element::named("file"),
+            Position::Byte(0),
+            "the file is empty",
+        ));
+    }
+    match format.or_else(|| Format::detect(bytes, path)) {
+        Some(Format::Ply) => ply::parse(bytes, path),
+        Some(Format::Off) => off::parse(bytes, path),
+        None => Err(Error::input(
+            path,
+            Element::named("file"),
+            Position::Byte(0),
+            "not a PLY or OFF file (the first line is neither `ply` nor `OFF`)",
+        )),
+    }
+}

@@ -1,0 +1,212 @@
+//! OFF input, the format of the original ReebHanTun program.
+//!
+//! `OFF` (or `COFF`, `NOFF`, `CNOFF`, `STOFF`: the letters only announce extra per-vertex
+//! values, which are ignored), then the counts `vertices faces edges`, then one vertex per
+//! line (`x y z` and anything after), then one face per line (`n i1 ... in` and anything
+//! after, such as a color). `#` starts a comment. Binary OFF is refused with a clear error.
+
+use std::path::Path;
+
+use crate::error::{Element, Error, Position, Result};
+use crate::mesh::{Mesh, VertexId};
+
+/// Reads an OFF file from its bytes. `path` names the file in error messages.
+pub fn parse(bytes: &[u8], path: &Path) -> Result<Mesh> {
+    let mut lines = Lines::new(bytes, path);
+    let (line_no, first) = lines.next_tokens()?.ok_or_else(|| {
+        lines.err(
+            Element::named("header"),
+            Position::Unknown,
+            "the file is empty",
+        )
+    })?;
+    let mut tokens = first.into_iter();
+    let magic = tokens.next().unwrap_or_default();
+    let plain = magic
+        .trim_start_matches("ST")
+        .trim_start_matches('C')
+        .trim_start_matches('N');
+    if plain != "OFF" {
+        return Err(lines.err(
+            Element::named("header"),
+            Position::Line(line_no),
+            format!("expected `OFF`, found `{magic}`"),
+        ));
+    }
+    let mut rest: Vec<&str> = tokens.collect();
+    if rest
+        .first()
+        .is_some_and(|t| t.eq_ignore_ascii_case("binary"))
+    {
+        return Err(lines.err(
+            Element::named("header"),
+            Position::Line(line_no),
+            "binary OFF is not supported; convert it to PLY",
+        ));
+    }
+    let mut counts_line = line_no;
+    if rest.is_empty() {
+        let (l, t) = lines.next_tokens()?.ok_or_else(|| {
+            lines.err(
+                Element::named("header"),
+                Position::Unknown,
+                "the vertex and face counts are missing",
+            )
+        })?;
+        counts_line = l;
+        rest = t;
+    }
+    let count = |k: usize, what: &str| -> Result<u64> {
+        let t = rest.get(k).ok_or_else(|| {
+            lines.err(
+                Element::named("header"),
+                Position::Line(counts_line),
+                format!("the {what} count is missing"),
+            )
+        })?;
+        t.parse::<u64>().map_err(|_| {
+            lines.err(
+                Element::named("header"),
+                Position::Line(counts_line),
+                format!("the {what} count `{t}` is not a non-negative integer"),
+            )
+        })
+    };
+    let nv = count(0, "vertex")?;
+    let nf = count(1, "face")?;
+    if nv > u32::MAX as u64 {
+        return Err(lines.err(
+            Element::named("header"),
+            Position::Line(counts_line),
+            format!("{nv} vertices: more than this build supports (4294967295)"),
+        ));
+    }
+    // Each record takes at least a few bytes: never trust a count beyond what the file holds.
+    let left = bytes.len() / 6;
+    let mut mesh = Mesh {
+        positions: Vec::with_capacity((nv as usize).min(left)),
+        triangles: Vec::with_capacity((nf as usize).min(left)),
+        polygons: 0,
+    };
+    for index in 0..nv {
+        let (l, t) = lines.next_tokens()?.ok_or_else(|| {
+            lines.err(
+                Element::at("vertex", index),
+                Position::Unknown,
+                format!("the file ends before vertex {index} (the header declares {nv})"),
+            )
+        })?;
+        let bad =
+            |reason: String| lines.err(Element::at("vertex", index), Position::Line(l), reason);
+        if t.len() < 3 {
+            return Err(bad(format!(
+                "a vertex needs 3 coordinates, found {}",
+                t.len()
+            )));
+        }
+        let mut p = [0.0; 3];
+        for (c, tok) in p.iter_mut().zip(&t) {
+            *c = tok
+                .parse::<f64>()
+                .map_err(|_| bad(format!("`{tok}` is not a number")))?;
+            if !c.is_finite() {
+                return Err(bad(format!("coordinate `{tok}` is not a finite number")));
+            }
+        }
+        mesh.positions.push(p);
+    }
+    let mut corners: Vec<VertexId> = Vec::with_capacity(8);
+    for index in 0..nf {
+        let (l, t) = lines.next_tokens()?.ok_or_else(|| {
+            lines.err(
+                Element::at("face", index),
+                Position::Unknown,
+                format!("the file ends before face {index} (the header declares {nf})"),
+            )
+        })?;
+        let bad = |reason: String| lines.err(Element::at("face", index), Position::Line(l), reason);
+        let n: i64 = t[0]
+            .parse()
+            .map_err(|_| bad(format!("the corner count `{}` is not an integer", t[0])))?;
+        if n < 3 {
+            return Err(bad(format!(
+                "a face needs at least 3 corners, this one has {n}"
+            )));
+        }
+        if t.len() < 1 + n as usize {
+            return Err(bad(format!(
+                "the face declares {n} corners but lists {}",
+                t.len() - 1
+            )));
+        }
+        corners.clear();
+        for tok in &t[1..=n as usize] {
+            let v: i64 = tok
+                .parse()
+                .map_err(|_| bad(format!("corner `{tok}` is not an integer")))?;
+            if v < 0 || v as u64 >= nv {
+                return Err(bad(format!(
+                    "corner index {v} is out of range (the file has {nv} vertices)"
+                )));
+            }
+            corners.push(v as VertexId);
+        }
+        mesh.push_polygon(&corners);
+    }
+    if mesh.triangles.len() > u32::MAX as usize {
+        return Err(lines.err(
+            Element::named("face"),
+            Position::Unknown,
+            "more triangles than this build supports (4294967295)",
+        ));
+    }
+    Ok(mesh)
+}
+
+/// Non-empty, comment-stripped lines with their 1-based numbers.
+struct Lines<'a> {
+    rest: &'a [u8],
+    line: u64,
+    path: &'a Path,
+}
+
+impl<'a> Lines<'a> {
+    fn new(bytes: &'a [u8], path: &'a Path) -> Self {
+        Lines {
+            rest: bytes,
+            line: 0,
+            path,
+        }
+    }
+
+    fn err(&self, element: Element, position: Position, reason: impl Into<String>) -> Error {
+        Error::input(self.path, element, position, reason)
+    }
+
+    /// The next line that has tokens, or `None` at the end of the file.
+    fn next_tokens(&mut self) -> Result<Option<(u64, Vec<&'a str>)>> {
+        while !self.rest.is_empty() {
+            self.line += 1;
+            let end = memchr_newline(self.rest);
+            let raw = &self.rest[..end];
+            self.rest = &self.rest[(end + 1).min(self.rest.len())..];
+            let text = std::str::from_utf8(raw).map_err(|_| {
+                self.err(
+                    Element::named("line"),
+                    Position::Line(self.line),
+                    "the line is not text (is this a binary file?)",
+                )
+            })?;
+            let text = text.split('#').next().unwrap_or("");
+            let tokens: Vec<&str> = text.split_ascii_whitespace().collect();
+            if !tokens.is_empty() {
+                return Ok(Some((self.line, tokens)));
+            }
+        }
+        Ok(None)
+    }
+}
+
+fn memchr_newline(b: &[u8]) -> usize {
+    b.iter().position(|&c| c == b'\n').unwrap_or(b.len())
+}

@@ -1,0 +1,45 @@
+//! # hantun: handle and tunnel loops of closed triangle surfaces
+//!
+//! hantun finds the short loops that ring each handle of a solid (a mug's handle) and each
+//! tunnel through it (the hole the handle makes), by the method of Dey, Fan and Wang, "An
+//! Efficient Computation of Handle and Tunnel Loops via Reeb Graphs" (SIGGRAPH 2013). It is
+//! built to stream: meshes are memory-mapped, vertices are consumed in height order by a
+//! sweep that keeps only the current level set, and large arrays live on disk.
+//!
+//! ## The pipeline
+//! Data flows one way through one module per stage:
+//!
+//! 1. [`input`]: read PLY (ASCII and binary) and OFF, from a memory map.
+//! 2. [`topology`]: edges, components, boundary, manifoldness, orientation, genus.
+//!
+//! The Reeb graph sweep, the loops and their linking numbers, tightening, out-of-core
+//! storage and the loop outputs are the next stages; [`storage`] already holds the memory
+//! map through which every file is read.
+//!
+//! ## Memory maps
+//! Input files are mapped read-only. A file must not be modified or truncated while hantun
+//! reads it: that is the condition under which a map is sound, and it cannot be checked.
+//!
+//! ## Example
+//! ```
+//! use hantun::{input, topology};
+//! let off = b"OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
+//! let mesh = input::read_bytes(off, "tetra.off".as_ref(), None)?;
+//! let info = topology::analyze(&mesh);
+//! assert_eq!((info.vertices, info.edges, info.faces), (4, 6, 4));
+//! assert!(info.closed && info.consistently_oriented);
+//! assert_eq!(info.genus, Some(0));
+//! # Ok::<(), hantun::Error>(())
+//! ```
+#![deny(missing_docs)]
+#![deny(unsafe_code)]
+
+pub mod error;
+pub mod input;
+pub mod mesh;
+#[allow(unsafe_code)]
+pub mod storage;
+pub mod topology;
+
+pub use error::{Error, Result};
+pub use mesh::Mesh;

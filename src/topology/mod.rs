@@ -1,0 +1,368 @@
+//! Topology and validation: what kind of surface the mesh is, and what is wrong with it.
+//!
+//! This is the second stage of the pipeline. The method needs each component to be a
+//! closed, orientable 2-manifold; this module measures how far a mesh is from that, in the
+//! counts a user of MeshLab or trimesh expects (`hantun info`), and names the first offending
+//! element of each kind so that an error can point at it.
+//!
+//! Conventions, as a user means them:
+//! - A component is a set of faces connected through shared vertices.
+//! - A non-manifold edge has more than two faces; a boundary edge has one.
+//! - A non-manifold vertex is one whose faces form more than one fan (faces around it that
+//!   are connected through edges incident to it).
+//! - Genus of an orientable manifold component with `b` boundary loops is
+//!   `(2 - chi - b) / 2`, where `chi = V - E + F`.
+//! - A degenerate face repeats a vertex; it is counted and left out of every other count.
+//! - A duplicate face has the same three vertices as an earlier face (in any order).
+
+pub mod edges;
+pub mod unionfind;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::mesh::{Mesh, VertexId};
+use edges::EdgeTable;
+use unionfind::{ParityUnionFind, UnionFind};
+
+/// The validation report of a mesh, as `hantun info --json` prints it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeshInfo {
+    /// Vertices in the file.
+    pub vertices: u64,
+    /// Vertices that no (non-degenerate) face uses.
+    pub isolated_vertices: u64,
+    /// Undirected edges of the non-degenerate faces.
+    pub edges: u64,
+    /// Triangles (after fan triangulation of polygons).
+    pub faces: u64,
+    /// Faces as the file lists them (polygons before triangulation).
+    pub polygons: u64,
+    /// Connected components (faces connected through shared vertices).
+    pub components: u64,
+    /// Edges with exactly one face.
+    pub boundary_edges: u64,
+    /// Closed loops of boundary edges (connected pieces of the boundary).
+    pub boundary_loops: u64,
+    /// Edges with more than two faces.
+    pub non_manifold_edges: u64,
+    /// Vertices whose faces form more than one fan.
+    pub non_manifold_vertices: u64,
+    /// No non-manifold edge and no non-manifold vertex.
+    pub manifold: bool,
+    /// No boundary edge (every edge has at least two faces; see `manifold` for more than two).
+    pub closed: bool,
+    /// Whether the faces can be oriented consistently; `null` when the mesh has non-manifold
+    /// edges, where orientability is not defined.
+    pub orientable: Option<bool>,
+    /// Every edge with two faces is traversed in opposite directions by them.
+    pub consistently_oriented: bool,
+    /// Edges with two faces that traverse them in the same direction.
+    pub inconsistent_edges: u64,
+    /// Faces that repeat a vertex.
+    pub degenerate_faces: u64,
+    /// Faces with the same vertices as an earlier face.
+    pub duplicate_faces: u64,
+    /// `V - E + F` over the non-isolated vertices.
+    pub euler_characteristic: i64,
+    /// Sum of the components' genera; `null` when any component's genus is undefined.
+    pub genus: Option<u64>,
+    /// Axis-aligned bounding box of the vertices, `[min, max]`.
+    pub bounding_box: Option<[[f64; 3]; 2]>,
+    /// Each component, ordered by its first face in the file.
+    pub per_component: Vec<ComponentInfo>,
+    /// The first offending element of each kind, for error messages.
+    #[serde(skip)]
+    pub first: Offenders,
+}
+
+/// One connected component of the mesh.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ComponentInfo {
+    /// 0-based, ordered by the component's first face in the file.
+    pub component: u64,
+    /// Vertices used by the component's faces.
+    pub vertices: u64,
+    /// Edges of the component.
+    pub edges: u64,
+    /// Triangles of the component.
+    pub faces: u64,
+    /// Boundary loops of the component.
+    pub boundary_loops: u64,
+    /// `V - E + F` of the component.
+    pub euler_characteristic: i64,
+    /// No non-manifold edge or vertex in the component.
+    pub manifold: bool,
+    /// Whether the component can be oriented; `null` when it has non-manifold edges.
+    pub orientable: Option<bool>,
+    /// `(2 - chi - b) / 2` for an orientable manifold component, else `null`.
+    pub genus: Option<u64>,
+}
+
+/// The first element of each kind of defect, by vertex or face index, so that errors can
+/// name it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Offenders {
+    /// A non-manifold edge `(u, v)` and its number of faces.
+    pub non_manifold_edge: Option<(VertexId, VertexId, usize)>,
+    /// A non-manifold vertex.
+    pub non_manifold_vertex: Option<VertexId>,
+    /// A boundary edge.
+    pub boundary_edge: Option<(VertexId, VertexId)>,
+    /// An edge whose two faces traverse it in the same direction, with those faces.
+    pub inconsistent_edge: Option<(VertexId, VertexId, u32, u32)>,
+    /// An edge that closes an odd cycle of flips (the surface is not orientable), with its
+    /// two faces.
+    pub non_orientable_edge: Option<(VertexId, VertexId, u32, u32)>,
+    /// A degenerate face.
+    pub degenerate_face: Option<u32>,
+}
+
+fn is_degenerate(t: &[VertexId; 3]) -> bool {
+    t[0] == t[1] || t[1] == t[2] || t[0] == t[2]
+}
+
+/// Measures the topology of `mesh`.
+///
+/// # Complexity
+/// O(F log F) time, dominated by two parallel sorts (the edge table, duplicate faces);
+/// about 40 bytes per triangle of auxiliary memory. The result does not depend on the
+/// number of threads.
+pub fn analyze(mesh: &Mesh) -> MeshInfo {
+    let faces = &mesh.triangles;
+    let nv = mesh.positions.len();
+    let keep: Vec<bool> = faces.par_iter().map(|t| !is_degenerate(t)).collect();
+    let mut first = Offenders {
+        degenerate_face: keep.iter().position(|k| !k).map(|i| i as u32),
+        ..Offenders::default()
+    };
+    let degenerate_faces = keep.iter().filter(|k| !**k).count() as u64;
+    let table = EdgeTable::build(faces, |i| keep[i]);
+
+    // Components: faces connected through shared vertices.
+    let mut vsets = UnionFind::new(nv);
+    let mut used = vec![false; nv];
+    for (t, _) in faces.iter().zip(&keep).filter(|(_, k)| **k) {
+        vsets.union(t[0], t[1]);
+        vsets.union(t[0], t[2]);
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    // Component ids in the order of each component's first face.
+    let mut comp_of_root = vec![u32::MAX; nv];
+    let mut ncomp = 0u32;
+    for (t, _) in faces.iter().zip(&keep).filter(|(_, k)| **k) {
+        let r = vsets.find(t[0]) as usize;
+        if comp_of_root[r] == u32::MAX {
+            comp_of_root[r] = ncomp;
+            ncomp += 1;
+        }
+    }
+    let mut comp_of_vertex = |v: VertexId| comp_of_root[vsets.find(v) as usize] as usize;
+    let mut comps: Vec<ComponentInfo> = (0..ncomp as u64)
+        .map(|c| ComponentInfo {
+            component: c,
+            vertices: 0,
+            edges: 0,
+            faces: 0,
+            boundary_loops: 0,
+            euler_characteristic: 0,
+            manifold: true,
+            orientable: Some(true),
+            genus: None,
+        })
+        .collect();
+    for v in 0..nv {
+        if used[v] {
+            let c = comp_of_vertex(v as VertexId);
+            comps[c].vertices += 1;
+        }
+    }
+    for (t, _) in faces.iter().zip(&keep).filter(|(_, k)| **k) {
+        let c = comp_of_vertex(t[0]);
+        comps[c].faces += 1;
+    }
+
+    // Edges: boundary, manifold, orientation; corners joined into fans.
+    let mut boundary_sets = UnionFind::new(nv);
+    let mut on_boundary = vec![false; nv];
+    let mut corners = UnionFind::new(faces.len() * 3);
+    let mut flips = ParityUnionFind::new(faces.len());
+    let (mut boundary_edges, mut non_manifold_edges, mut inconsistent_edges) = (0u64, 0u64, 0u64);
+    let mut comp_non_orientable = vec![false; ncomp as usize];
+    let mut comp_non_manifold_edge = vec![false; ncomp as usize];
+    for sides in table.iter() {
+        let h = sides[0];
+        let (lo, hi) = (h.lo(), h.hi());
+        let c = comp_of_vertex(lo);
+        comps[c].edges += 1;
+        // The corner of `lo` and of `hi` in each side's face, to join the fans.
+        let corner = |s: &edges::HalfEdge, v: VertexId| -> u32 {
+            let t = faces[s.face as usize];
+            let k = (0..3)
+                .find(|&k| t[k] == v)
+                .expect("the edge's vertex is in its face");
+            s.face * 3 + k as u32
+        };
+        for s in &sides[1..] {
+            corners.union(corner(&sides[0], lo), corner(s, lo));
+            corners.union(corner(&sides[0], hi), corner(s, hi));
+        }
+        match sides.len() {
+            1 => {
+                boundary_edges += 1;
+                boundary_sets.union(lo, hi);
+                on_boundary[lo as usize] = true;
+                on_boundary[hi as usize] = true;
+                first.boundary_edge.get_or_insert((lo, hi));
+            }
+            2 => {
+                let (a, b) = (sides[0], sides[1]);
+                // Consistent faces traverse a shared edge in opposite directions; faces
+                // that do not must be flipped relative to each other.
+                let same = a.forward == b.forward;
+                if same {
+                    inconsistent_edges += 1;
+                    first
+                        .inconsistent_edge
+                        .get_or_insert((lo, hi, a.face, b.face));
+                }
+                if !flips.union(a.face, b.face, same as u8) {
+                    comp_non_orientable[c] = true;
+                    first
+                        .non_orientable_edge
+                        .get_or_insert((lo, hi, a.face, b.face));
+                }
+            }
+            k => {
+                non_manifold_edges += 1;
+                comp_non_manifold_edge[c] = true;
+                first.non_manifold_edge.get_or_insert((lo, hi, k));
+            }
+        }
+    }
+
+    // Fans: a vertex whose corners fall into more than one set is non-manifold.
+    let mut fan_of = vec![u32::MAX; nv];
+    let mut pinched = vec![false; nv];
+    for (f, t) in faces.iter().enumerate() {
+        if !keep[f] {
+            continue;
+        }
+        for (k, &v) in t.iter().enumerate() {
+            let r = corners.find((f * 3 + k) as u32);
+            let slot = &mut fan_of[v as usize];
+            if *slot == u32::MAX {
+                *slot = r;
+            } else if *slot != r {
+                pinched[v as usize] = true;
+            }
+        }
+    }
+    let mut non_manifold_vertices = 0u64;
+    for v in 0..nv {
+        if pinched[v] {
+            non_manifold_vertices += 1;
+            first.non_manifold_vertex.get_or_insert(v as VertexId);
+            let c = comp_of_vertex(v as VertexId);
+            comps[c].manifold = false;
+        }
+    }
+
+    // Boundary loops: connected pieces of the boundary graph.
+    let mut seen_root = vec![false; nv];
+    let mut boundary_loops = 0u64;
+    for v in 0..nv {
+        if on_boundary[v] {
+            let r = boundary_sets.find(v as VertexId) as usize;
+            if !seen_root[r] {
+                seen_root[r] = true;
+                boundary_loops += 1;
+                let c = comp_of_vertex(v as VertexId);
+                comps[c].boundary_loops += 1;
+            }
+        }
+    }
+
+    let mut genus_total = Some(0u64);
+    let mut chi_total = 0i64;
+    for (c, info) in comps.iter_mut().enumerate() {
+        if comp_non_manifold_edge[c] {
+            info.manifold = false;
+            info.orientable = None;
+        } else if comp_non_orientable[c] {
+            info.orientable = Some(false);
+        }
+        info.euler_characteristic = info.vertices as i64 - info.edges as i64 + info.faces as i64;
+        chi_total += info.euler_characteristic;
+        let twice = 2 - info.euler_characteristic - info.boundary_loops as i64;
+        info.genus =
+            (info.manifold && info.orientable == Some(true) && twice >= 0 && twice % 2 == 0)
+                .then_some(twice as u64 / 2);
+        genus_total = match (genus_total, info.genus) {
+            (Some(a), Some(b)) => Some(a + b),
+            _ => None,
+        };
+    }
+
+    let duplicate_faces = count_duplicates(faces, &keep);
+    let bounding_box = bounding_box(&mesh.positions);
+    let orientable = (non_manifold_edges == 0).then(|| comp_non_orientable.iter().all(|b| !b));
+    let manifold = non_manifold_edges == 0 && non_manifold_vertices == 0;
+    MeshInfo {
+        vertices: nv as u64,
+        isolated_vertices: used.iter().filter(|u| !**u).count() as u64,
+        edges: table.len() as u64,
+        faces: faces.len() as u64,
+        polygons: mesh.polygons,
+        components: ncomp as u64,
+        boundary_edges,
+        boundary_loops,
+        non_manifold_edges,
+        non_manifold_vertices,
+        manifold,
+        closed: boundary_edges == 0,
+        orientable,
+        consistently_oriented: inconsistent_edges == 0,
+        inconsistent_edges,
+        degenerate_faces,
+        duplicate_faces,
+        euler_characteristic: chi_total,
+        genus: genus_total,
+        bounding_box,
+        per_component: comps,
+        first,
+    }
+}
+
+/// Faces whose vertex set repeats an earlier face's.
+fn count_duplicates(faces: &[[VertexId; 3]], keep: &[bool]) -> u64 {
+    let mut sorted: Vec<[VertexId; 3]> = faces
+        .par_iter()
+        .zip(keep)
+        .filter(|(_, k)| **k)
+        .map(|(t, _)| {
+            let mut s = *t;
+            s.sort_unstable();
+            s
+        })
+        .collect();
+    sorted.par_sort_unstable();
+    sorted.windows(2).filter(|w| w[0] == w[1]).count() as u64
+}
+
+fn bounding_box(positions: &[[f64; 3]]) -> Option<[[f64; 3]; 2]> {
+    let first = *positions.first()?;
+    Some(
+        positions
+            .iter()
+            .fold([first, first], |[mut lo, mut hi], p| {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+                [lo, hi]
+            }),
+    )
+}
