@@ -2,7 +2,7 @@
 //!
 //! Files are memory-mapped and decoded in place (see [`crate::storage::mmap`]); `-` reads
 //! standard input into memory. The format is recognised by the file's first bytes (`ply`,
-//! `OFF`), falling back on the extension, so that a mislabelled file still reads.
+//! `OFF`), not by its name, so that a mislabelled file still reads.
 
 pub mod off;
 pub mod ply;
@@ -24,22 +24,18 @@ pub enum Format {
 }
 
 impl Format {
-    /// Recognises the format from the first bytes of the data, or else from the file
-    /// extension.
-    pub fn detect(bytes: &[u8], path: &Path) -> Option<Format> {
+    /// Recognises the format from the first bytes of the data (`ply` or `OFF`); the file
+    /// name is not trusted, since pipelines often mislabel files.
+    pub fn detect(bytes: &[u8]) -> Option<Format> {
         let head = &bytes[..bytes.len().min(64)];
         let text = String::from_utf8_lossy(head);
         let first = text.split_ascii_whitespace().next().unwrap_or("");
         if first == "ply" {
-            return Some(Format::Ply);
-        }
-        if first.ends_with("OFF") {
-            return Some(Format::Off);
-        }
-        match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
-            "ply" => Some(Format::Ply),
-            "off" => Some(Format::Off),
-            _ => None,
+            Some(Format::Ply)
+        } else if first.ends_with("OFF") {
+            Some(Format::Off)
+        } else {
+            None
         }
     }
 }
@@ -73,7 +69,7 @@ pub fn read_bytes(bytes: &[u8], path: &Path, format: Option<Format>) -> Result<M
             "the file is empty",
         ));
     }
-    match format.or_else(|| Format::detect(bytes, path)) {
+    match format.or_else(|| Format::detect(bytes)) {
         Some(Format::Ply) => ply::parse(bytes, path),
         Some(Format::Off) => off::parse(bytes, path),
         None => Err(Error::input(

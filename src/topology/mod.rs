@@ -173,11 +173,9 @@ pub fn analyze(mesh: &Mesh) -> MeshInfo {
             genus: None,
         })
         .collect();
-    for v in 0..nv {
-        if used[v] {
-            let c = comp_of_vertex(v as VertexId);
-            comps[c].vertices += 1;
-        }
+    for (v, _) in used.iter().enumerate().filter(|(_, u)| **u) {
+        let c = comp_of_vertex(v as VertexId);
+        comps[c].vertices += 1;
     }
     for (t, _) in faces.iter().zip(&keep).filter(|(_, k)| **k) {
         let c = comp_of_vertex(t[0]);
@@ -261,27 +259,23 @@ pub fn analyze(mesh: &Mesh) -> MeshInfo {
         }
     }
     let mut non_manifold_vertices = 0u64;
-    for v in 0..nv {
-        if pinched[v] {
-            non_manifold_vertices += 1;
-            first.non_manifold_vertex.get_or_insert(v as VertexId);
-            let c = comp_of_vertex(v as VertexId);
-            comps[c].manifold = false;
-        }
+    for (v, _) in pinched.iter().enumerate().filter(|(_, p)| **p) {
+        non_manifold_vertices += 1;
+        first.non_manifold_vertex.get_or_insert(v as VertexId);
+        let c = comp_of_vertex(v as VertexId);
+        comps[c].manifold = false;
     }
 
     // Boundary loops: connected pieces of the boundary graph.
     let mut seen_root = vec![false; nv];
     let mut boundary_loops = 0u64;
-    for v in 0..nv {
-        if on_boundary[v] {
-            let r = boundary_sets.find(v as VertexId) as usize;
-            if !seen_root[r] {
-                seen_root[r] = true;
-                boundary_loops += 1;
-                let c = comp_of_vertex(v as VertexId);
-                comps[c].boundary_loops += 1;
-            }
+    for (v, _) in on_boundary.iter().enumerate().filter(|(_, b)| **b) {
+        let r = boundary_sets.find(v as VertexId) as usize;
+        if !seen_root[r] {
+            seen_root[r] = true;
+            boundary_loops += 1;
+            let c = comp_of_vertex(v as VertexId);
+            comps[c].boundary_loops += 1;
         }
     }
 
