@@ -12,6 +12,8 @@
 //! before anything is allocated from it.
 
 use std::io::Cursor;
+
+use rayon::prelude::*;
 use std::path::Path;
 
 use ply_rs::parser::{Parser, Reader};
@@ -22,6 +24,9 @@ use ply_rs::ply::{
 
 use crate::error::{Element, Error, Position, Result};
 use crate::mesh::{Mesh, VertexId};
+
+/// Bodies at least this large are decoded by all threads (rayon keeps the order).
+const PARALLEL_BYTES: usize = 1 << 20;
 
 /// Names under which files store the face corner list.
 const FACE_LIST_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
@@ -330,15 +335,18 @@ impl<'a, E: Endian> Binary<'a, E> {
             let positions: Vec<[f64; 3]> = if stride == 0 {
                 Vec::new()
             } else {
-                body.chunks_exact(stride)
-                    .map(|r| {
-                        [
-                            read_real::<E>(&tx, &r[ox..]),
-                            read_real::<E>(&ty_, &r[oy..]),
-                            read_real::<E>(&tz, &r[oz..]),
-                        ]
-                    })
-                    .collect()
+                let decode = |r: &[u8]| {
+                    [
+                        read_real::<E>(&tx, &r[ox..]),
+                        read_real::<E>(&ty_, &r[oy..]),
+                        read_real::<E>(&tz, &r[oz..]),
+                    ]
+                };
+                if body.len() >= PARALLEL_BYTES {
+                    body.par_chunks_exact(stride).map(decode).collect()
+                } else {
+                    body.chunks_exact(stride).map(decode).collect()
+                }
             };
             self.pos += span;
             if let Some(i) = positions
@@ -451,6 +459,11 @@ impl<'a, E: Endian> Binary<'a, E> {
             PropertyType::Scalar(_) => unreachable!("the layout check refuses scalar corners"),
         };
         let index_size = scalar_size(&index_type);
+        if let Some(triangles) = self.triangle_records(el, &count_type, &index_type, vertex_count) {
+            mesh.triangles = triangles;
+            mesh.polygons = el.count;
+            return Ok(());
+        }
         mesh.triangles.reserve(self.capacity(el));
         let mut corners: Vec<VertexId> = Vec::with_capacity(8);
         for index in 0..el.count {
@@ -495,6 +508,61 @@ impl<'a, E: Endian> Binary<'a, E> {
         }
         checked_u32(mesh.triangles.len() as u64, "triangles", self.path)?;
         Ok(())
+    }
+
+    /// The fast path for the layout of nearly every large file: faces that are all
+    /// triangles, with no list besides the corners, so that records have a fixed size and
+    /// decode in parallel as a strided array. Returns `None` when the layout or the data do
+    /// not fit (a polygon, a bad index, a short file); the general path then decodes the
+    /// element and reports the first problem exactly.
+    fn triangle_records(
+        &mut self,
+        el: &ElementLayout,
+        count_type: &ScalarType,
+        index_type: &ScalarType,
+        vertex_count: u64,
+    ) -> Option<Vec<[VertexId; 3]>> {
+        let mut before = 0;
+        let mut stride = 0;
+        for (k, p) in el.props.iter().enumerate() {
+            let size = match p {
+                PropertyType::Scalar(t) => scalar_size(t),
+                PropertyType::List(..) if k == self.layout.corners => {
+                    scalar_size(count_type) + 3 * scalar_size(index_type)
+                }
+                PropertyType::List(..) => return None,
+            };
+            if k < self.layout.corners {
+                before += size;
+            }
+            stride += size;
+        }
+        let span = (el.count as usize).checked_mul(stride)?;
+        let body = self.bytes.get(self.pos..self.pos.checked_add(span)?)?;
+        let (cs, is) = (scalar_size(count_type), scalar_size(index_type));
+        let decode = |r: &[u8]| -> Option<[VertexId; 3]> {
+            let r = &r[before..];
+            if read_int::<E>(count_type, r) != 3 {
+                return None;
+            }
+            let mut t = [0; 3];
+            for (k, c) in t.iter_mut().enumerate() {
+                let v = read_int::<E>(index_type, &r[cs + k * is..]);
+                if v < 0 || v as u64 >= vertex_count {
+                    return None;
+                }
+                *c = v as VertexId;
+            }
+            Some(t)
+        };
+        let triangles: Option<Vec<[VertexId; 3]>> = if body.len() >= PARALLEL_BYTES {
+            body.par_chunks_exact(stride).map(decode).collect()
+        } else {
+            body.chunks_exact(stride).map(decode).collect()
+        };
+        let triangles = triangles?;
+        self.pos += span;
+        Some(triangles)
     }
 
     fn skip(&mut self, el: &ElementLayout) -> Result<()> {

@@ -1,1 +1,115 @@
-fn main() {}
+//! `hantun-bench`: times hantun's stages on a mesh file and reports throughput and memory.
+//!
+//! A benchmark, not a test: it prints figures (triangles per second, bytes per triangle,
+//! peak resident memory) for docs/benchmarks.md. Peak memory is the kernel's high-water mark
+//! of this process (VmHWM); file pages of the memory-mapped input count in it while they are
+//! resident, so the anonymous part (RssAnon) is printed too.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "hantun-bench", about = "Measure hantun's stages on a mesh")]
+struct Args {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Read (decode) a mesh file, `--repeat` times; report the best time.
+    Read {
+        /// The mesh file.
+        file: PathBuf,
+        /// How many times to read it (the first run also warms the page cache).
+        #[arg(long, default_value_t = 3)]
+        repeat: u32,
+    },
+    /// Read a mesh and analyze its topology (what `hantun info` does); report each stage.
+    Info {
+        /// The mesh file.
+        file: PathBuf,
+    },
+}
+
+/// A field of /proc/self/status in bytes (Linux); 0 where unavailable.
+fn status_bytes(field: &str) -> u64 {
+    let text = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    text.lines()
+        .find(|l| l.starts_with(field))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|kb| kb.parse::<u64>().ok())
+        .map_or(0, |kb| kb * 1024)
+}
+
+fn mib(b: u64) -> f64 {
+    b as f64 / (1024.0 * 1024.0)
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let result = match args.command {
+        Command::Read { file, repeat } => read(&file, repeat),
+        Command::Info { file } => info(&file),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("hantun-bench: {e}");
+            ExitCode::from(if e.is_bad_input() { 2 } else { 1 })
+        }
+    }
+}
+
+fn read(file: &std::path::Path, repeat: u32) -> hantun::Result<()> {
+    let size = std::fs::metadata(file).map(|m| m.len()).unwrap_or(0);
+    let mut best = f64::INFINITY;
+    let mut counts = (0, 0);
+    for run in 0..repeat.max(1) {
+        let t = Instant::now();
+        let mesh = hantun::input::read_mesh(file)?;
+        let s = t.elapsed().as_secs_f64();
+        counts = (mesh.positions.len(), mesh.triangles.len());
+        println!(
+            "run {run}: {:.3} s, {:.1} M triangles/s, RssAnon {:.0} MiB",
+            s,
+            counts.1 as f64 / s / 1e6,
+            mib(status_bytes("RssAnon:"))
+        );
+        best = best.min(s);
+    }
+    let (v, f) = counts;
+    println!("file: {} ({:.0} MiB)", file.display(), mib(size));
+    println!("vertices: {v}, triangles: {f}");
+    println!(
+        "best read: {best:.3} s = {:.1} M triangles/s = {:.0} MiB/s",
+        f as f64 / best / 1e6,
+        mib(size) / best
+    );
+    let peak = status_bytes("VmHWM:");
+    println!(
+        "peak resident: {:.0} MiB ({:.1} bytes per triangle; the decoded arrays take {:.1})",
+        mib(peak),
+        peak as f64 / f.max(1) as f64,
+        (v * 24 + f * 12) as f64 / f.max(1) as f64
+    );
+    Ok(())
+}
+
+fn info(file: &std::path::Path) -> hantun::Result<()> {
+    let t = Instant::now();
+    let mesh = hantun::input::read_mesh(file)?;
+    let read = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let info = hantun::topology::analyze(&mesh);
+    let analyze = t.elapsed().as_secs_f64();
+    let f = mesh.triangles.len() as f64;
+    println!("vertices: {}, triangles: {}, genus: {:?}", info.vertices, info.faces, info.genus);
+    println!("read: {read:.3} s ({:.1} M triangles/s)", f / read / 1e6);
+    println!("analyze: {analyze:.3} s ({:.1} M triangles/s)", f / analyze / 1e6);
+    println!("peak resident: {:.0} MiB", mib(status_bytes("VmHWM:")));
+    Ok(())
+}
