@@ -1,6 +1,7 @@
 //! Modules of the integration test binary.
 
 mod cli;
+mod gen_shapes;
 mod manifest;
 mod ply_formats;
 mod util;

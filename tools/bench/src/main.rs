@@ -107,9 +107,15 @@ fn info(file: &std::path::Path) -> hantun::Result<()> {
     let info = hantun::topology::analyze(&mesh);
     let analyze = t.elapsed().as_secs_f64();
     let f = mesh.triangles.len() as f64;
-    println!("vertices: {}, triangles: {}, genus: {:?}", info.vertices, info.faces, info.genus);
+    println!(
+        "vertices: {}, triangles: {}, genus: {:?}",
+        info.vertices, info.faces, info.genus
+    );
     println!("read: {read:.3} s ({:.1} M triangles/s)", f / read / 1e6);
-    println!("analyze: {analyze:.3} s ({:.1} M triangles/s)", f / analyze / 1e6);
+    println!(
+        "analyze: {analyze:.3} s ({:.1} M triangles/s)",
+        f / analyze / 1e6
+    );
     println!("peak resident: {:.0} MiB", mib(status_bytes("VmHWM:")));
     Ok(())
 }

@@ -1,0 +1,266 @@
+//! Generator of closed triangle surfaces with known genus and known core curves.
+//!
+//! `hantun` finds handle and tunnel loops of closed surfaces. To test it we need
+//! surfaces whose answer is known independently of the code under test: this
+//! crate builds them and records, for each surface of genus `g`,
+//!
+//! * `interior`: `g` closed polylines strictly inside the solid bounded by the
+//!   surface, forming a basis of `H1(interior)`;
+//! * `exterior`: `g` closed polylines strictly outside it, forming a basis of
+//!   `H1(exterior)`;
+//!
+//! such that the linking number `Lk(interior[i], exterior[j])` is `δ_ij` (the
+//! contract promised to users is `±δ_ij`; the generators actually orient the
+//! curves so that it is `+δ_ij` with the sign convention of
+//! [`check::linking_number`]). A handle loop of the surface must then link some
+//! exterior core, a tunnel loop some interior core, which is what later tests
+//! check.
+//!
+//! The crate deliberately does not depend on `hantun`: it is the oracle. The
+//! [`check`] module holds the independent geometric predicates the tests use
+//! (linking numbers, point-in-solid, manifoldness and topology).
+//!
+//! Shapes:
+//! * [`torus`]: the standard `(u, v)` torus, genus 1;
+//! * [`knot`]: a tube around a trefoil knot, genus 1;
+//! * [`plate`]: a plate with `a x b` square holes, genus `a*b`;
+//! * [`lattice`]: an `a x b x c` lattice of square beams, genus `E - V + 1` of
+//!   the grid graph. It scales to tens of millions of triangles for benchmarks.
+
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod check;
+mod grid;
+mod tube;
+
+pub use grid::{lattice, plate, GridParams};
+pub use tube::{knot, torus, KnotParams, TorusParams};
+
+use std::fmt;
+use std::io::{self, Write};
+
+/// A closed, consistently oriented triangle surface together with its genus and
+/// its core curves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shape {
+    /// Shape family: `"torus"`, `"knot"`, `"plate"` or `"lattice"`.
+    pub name: String,
+    /// Vertex positions.
+    pub positions: Vec<[f64; 3]>,
+    /// Triangles, consistently oriented with normals pointing out of the solid.
+    pub faces: Vec<[u32; 3]>,
+    /// Genus of the surface.
+    pub genus: u32,
+    /// Closed polylines (first point not repeated) strictly inside the solid,
+    /// a basis of `H1(interior)`; `interior.len() == genus`.
+    pub interior: Vec<Vec<[f64; 3]>>,
+    /// Closed polylines strictly outside the solid, a basis of
+    /// `H1(exterior)`; `exterior.len() == genus` and
+    /// `Lk(interior[i], exterior[j]) = ±δ_ij`.
+    pub exterior: Vec<Vec<[f64; 3]>>,
+}
+
+/// Invalid generator parameters, with a message fit for a command line user.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ParamError(pub String);
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// A 3x3 rotation matrix, rows first.
+type Mat3 = [[f64; 3]; 3];
+
+/// Uniformly distributed random rotation (Shoemake's method: a uniformly
+/// random unit quaternion from three uniform variates).
+fn random_rotation(seed: u64) -> Mat3 {
+    let mut rng = fastrand::Rng::with_seed(seed);
+    let (u1, u2, u3) = (rng.f64(), rng.f64(), rng.f64());
+    let tau = std::f64::consts::TAU;
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    let (x, y) = (a * (tau * u2).sin(), a * (tau * u2).cos());
+    let (z, w) = (b * (tau * u3).sin(), b * (tau * u3).cos());
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - z * w),
+            2.0 * (x * z + y * w),
+        ],
+        [
+            2.0 * (x * y + z * w),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - x * w),
+        ],
+        [
+            2.0 * (x * z - y * w),
+            2.0 * (y * z + x * w),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
+}
+
+fn apply(m: &Mat3, p: [f64; 3]) -> [f64; 3] {
+    let row = |r: &[f64; 3]| r[0] * p[0] + r[1] * p[1] + r[2] * p[2];
+    [row(&m[0]), row(&m[1]), row(&m[2])]
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+impl Shape {
+    /// Applies a uniformly random rotation about the origin, chosen
+    /// deterministically from `seed`, to the positions and to the core curves.
+    ///
+    /// Rotations are proper (determinant +1), so orientation, embedding and
+    /// linking numbers are preserved.
+    pub fn rotate(&mut self, seed: u64) {
+        let m = random_rotation(seed);
+        for p in &mut self.positions {
+            *p = apply(&m, *p);
+        }
+        for curve in self.interior.iter_mut().chain(self.exterior.iter_mut()) {
+            for p in curve {
+                *p = apply(&m, *p);
+            }
+        }
+    }
+
+    /// Mean length of the triangle edges (each undirected edge of a closed
+    /// surface is counted twice, which does not change the mean). Zero for an
+    /// empty mesh.
+    pub fn mean_edge_length(&self) -> f64 {
+        if self.faces.is_empty() {
+            return 0.0;
+        }
+        let mut sum = 0.0;
+        for f in &self.faces {
+            for k in 0..3 {
+                let a = self.positions[f[k] as usize];
+                let b = self.positions[f[(k + 1) % 3] as usize];
+                sum += dist(a, b);
+            }
+        }
+        sum / (3 * self.faces.len()) as f64
+    }
+
+    /// Displaces every vertex by an independent uniform offset in `[-d, d]^3`,
+    /// `d = amplitude * mean edge length`, deterministically from `seed`.
+    ///
+    /// The core curves are left unchanged: every generator keeps them at least
+    /// about half an edge length (far more for the tube shapes) away from the
+    /// surface, so small noise keeps them inside/outside. Amplitudes above
+    /// about 0.3 may make triangles intersect (breaking the embedding) or move
+    /// the surface across a core curve; the tests use 0.1.
+    pub fn add_noise(&mut self, amplitude: f64, seed: u64) {
+        let d = amplitude * self.mean_edge_length();
+        if d == 0.0 {
+            return;
+        }
+        let mut rng = fastrand::Rng::with_seed(seed);
+        for p in &mut self.positions {
+            for c in p.iter_mut() {
+                *c += d * (2.0 * rng.f64() - 1.0);
+            }
+        }
+    }
+
+    /// Writes the surface as PLY: `binary_little_endian` unless `ascii`, with
+    /// `float x, y, z` vertices and `list uchar int vertex_indices` faces.
+    ///
+    /// Positions are narrowed to `f32` as the format declares. The writer is
+    /// buffered internally.
+    pub fn write_ply<W: Write>(&self, w: W, ascii: bool) -> io::Result<()> {
+        let mut w = io::BufWriter::with_capacity(1 << 20, w);
+        write!(
+            w,
+            "ply\nformat {} 1.0\ncomment generated by hantun-gen: {} genus {}\n\
+             element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+             element face {}\nproperty list uchar int vertex_indices\nend_header\n",
+            if ascii {
+                "ascii"
+            } else {
+                "binary_little_endian"
+            },
+            self.name,
+            self.genus,
+            self.positions.len(),
+            self.faces.len()
+        )?;
+        if ascii {
+            for p in &self.positions {
+                writeln!(w, "{} {} {}", p[0] as f32, p[1] as f32, p[2] as f32)?;
+            }
+            for f in &self.faces {
+                writeln!(w, "3 {} {} {}", f[0], f[1], f[2])?;
+            }
+        } else {
+            let mut buf = [0u8; 13];
+            for p in &self.positions {
+                for k in 0..3 {
+                    buf[4 * k..4 * k + 4].copy_from_slice(&(p[k] as f32).to_le_bytes());
+                }
+                w.write_all(&buf[..12])?;
+            }
+            buf[0] = 3;
+            for f in &self.faces {
+                for k in 0..3 {
+                    // PLY `int` is signed; generators refuse meshes with more
+                    // than i32::MAX vertices, so this cast is exact.
+                    buf[1 + 4 * k..5 + 4 * k].copy_from_slice(&(f[k] as i32).to_le_bytes());
+                }
+                w.write_all(&buf)?;
+            }
+        }
+        w.flush()
+    }
+
+    /// The core curves as JSON:
+    /// `{"shape":..,"genus":g,"interior":[[[x,y,z],..],..],"exterior":[..]}`.
+    pub fn cores_json(&self) -> String {
+        #[derive(serde::Serialize)]
+        struct Cores<'a> {
+            shape: &'a str,
+            genus: u32,
+            interior: &'a [Vec<[f64; 3]>],
+            exterior: &'a [Vec<[f64; 3]>],
+        }
+        serde_json::to_string(&Cores {
+            shape: &self.name,
+            genus: self.genus,
+            interior: &self.interior,
+            exterior: &self.exterior,
+        })
+        .expect("plain strings, integers and floats always serialize")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_is_orthonormal_and_proper() {
+        for seed in 0..20 {
+            let m = random_rotation(seed);
+            for i in 0..3 {
+                for j in 0..3 {
+                    let d: f64 = (0..3).map(|k| m[i][k] * m[j][k]).sum();
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    assert!((d - want).abs() < 1e-12);
+                }
+            }
+            let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+            assert!((det - 1.0).abs() < 1e-12);
+        }
+        assert_eq!(random_rotation(5), random_rotation(5));
+        assert_ne!(random_rotation(5), random_rotation(6));
+    }
+}
