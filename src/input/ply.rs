@@ -28,6 +28,41 @@ use crate::mesh::{Mesh, VertexId};
 /// Bodies at least this large are decoded by all threads (rayon keeps the order).
 const PARALLEL_BYTES: usize = 1 << 20;
 
+/// Decodes `body` as fixed records of `stride` bytes into a vector, in parallel for large
+/// bodies (each thread fills its own slice of the preallocated output, so the order is the
+/// file's). `None` when any record fails to decode.
+fn decode_strided<T, F>(body: &[u8], stride: usize, decode: F) -> Option<Vec<T>>
+where
+    T: Copy + Default + Send,
+    F: Fn(&[u8]) -> Option<T> + Sync,
+{
+    let n = body.len() / stride;
+    let mut out = vec![T::default(); n];
+    const RECORDS: usize = 1 << 14;
+    let ok = std::sync::atomic::AtomicBool::new(true);
+    let fill = |(dst, src): (&mut [T], &[u8])| {
+        for (d, r) in dst.iter_mut().zip(src.chunks_exact(stride)) {
+            match decode(r) {
+                Some(v) => *d = v,
+                None => {
+                    ok.store(false, std::sync::atomic::Ordering::Relaxed);
+                    return;
+                }
+            }
+        }
+    };
+    if body.len() >= PARALLEL_BYTES {
+        out.par_chunks_mut(RECORDS)
+            .zip(body.par_chunks(RECORDS * stride))
+            .for_each(fill);
+    } else {
+        out.chunks_mut(RECORDS)
+            .zip(body.chunks(RECORDS * stride))
+            .for_each(fill);
+    }
+    ok.into_inner().then_some(out)
+}
+
 /// Names under which files store the face corner list.
 const FACE_LIST_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
 
@@ -336,17 +371,13 @@ impl<'a, E: Endian> Binary<'a, E> {
                 Vec::new()
             } else {
                 let decode = |r: &[u8]| {
-                    [
+                    Some([
                         read_real::<E>(&tx, &r[ox..]),
                         read_real::<E>(&ty_, &r[oy..]),
                         read_real::<E>(&tz, &r[oz..]),
-                    ]
+                    ])
                 };
-                if body.len() >= PARALLEL_BYTES {
-                    body.par_chunks_exact(stride).map(decode).collect()
-                } else {
-                    body.chunks_exact(stride).map(decode).collect()
-                }
+                decode_strided(body, stride, decode).expect("vertex records always decode")
             };
             self.pos += span;
             if let Some(i) = positions
@@ -540,14 +571,34 @@ impl<'a, E: Endian> Binary<'a, E> {
         let span = (el.count as usize).checked_mul(stride)?;
         let body = self.bytes.get(self.pos..self.pos.checked_add(span)?)?;
         let (cs, is) = (scalar_size(count_type), scalar_size(index_type));
+        let count_ok = |r: &[u8]| read_int::<E>(count_type, r) == 3;
+        let corner = |r: &[u8], k: usize| read_int::<E>(index_type, &r[cs + k * is..]);
+        // The common layout (uchar count, 32-bit indices) gets its own loop without a
+        // per-value type dispatch: this is the hot loop of reading a large scan.
+        let common = *count_type == ScalarType::UChar
+            && matches!(index_type, ScalarType::Int | ScalarType::UInt);
         let decode = |r: &[u8]| -> Option<[VertexId; 3]> {
             let r = &r[before..];
-            if read_int::<E>(count_type, r) != 3 {
+            let mut t = [0; 3];
+            if common {
+                if r[0] != 3 {
+                    return None;
+                }
+                for (k, c) in t.iter_mut().enumerate() {
+                    // A negative `int` reads as a huge `u32` and fails the range check.
+                    let v = E::u32(r[1 + 4 * k..5 + 4 * k].try_into().unwrap());
+                    if v as u64 >= vertex_count {
+                        return None;
+                    }
+                    *c = v;
+                }
+                return Some(t);
+            }
+            if !count_ok(r) {
                 return None;
             }
-            let mut t = [0; 3];
             for (k, c) in t.iter_mut().enumerate() {
-                let v = read_int::<E>(index_type, &r[cs + k * is..]);
+                let v = corner(r, k);
                 if v < 0 || v as u64 >= vertex_count {
                     return None;
                 }
@@ -555,12 +606,7 @@ impl<'a, E: Endian> Binary<'a, E> {
             }
             Some(t)
         };
-        let triangles: Option<Vec<[VertexId; 3]>> = if body.len() >= PARALLEL_BYTES {
-            body.par_chunks_exact(stride).map(decode).collect()
-        } else {
-            body.chunks_exact(stride).map(decode).collect()
-        };
-        let triangles = triangles?;
+        let triangles = decode_strided(body, stride, decode)?;
         self.pos += span;
         Some(triangles)
     }

@@ -110,3 +110,42 @@ fn generated_ply_reads_back_through_the_memory_map() {
         }
     }
 }
+
+#[test]
+fn large_bodies_decode_in_parallel_and_still_name_the_first_bad_face() {
+    // A body over the parallel threshold (1 MiB): about 170K triangles.
+    let s = hantun_gen::lattice(&GridParams {
+        a: 4,
+        b: 4,
+        c: 4,
+        spacing: 16,
+        thickness: 8,
+    });
+    let mut bytes = Vec::new();
+    s.write_ply(&mut bytes, false).unwrap();
+    assert!(bytes.len() > 2 << 20);
+    let path = std::path::Path::new("big.ply");
+    let mesh = hantun::input::read_bytes(&bytes, path, None).unwrap();
+    assert_eq!(mesh.triangles, s.faces);
+    // Corrupt two faces; the error must name the first one, whichever thread saw it.
+    let body = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11;
+    let faces_at = body + s.positions.len() * 12;
+    for f in [150_000usize, 90_001] {
+        let at = faces_at + f * 13 + 1;
+        bytes[at..at + 4].copy_from_slice(&(-5i32).to_le_bytes());
+    }
+    match hantun::input::read_bytes(&bytes, path, None) {
+        Err(hantun::Error::Input(e)) => {
+            assert_eq!(e.element.to_string(), "face 90001");
+            assert_eq!(
+                e.position,
+                hantun::error::Position::Byte((faces_at + 90_001 * 13) as u64)
+            );
+        }
+        other => panic!("expected an input error, got {other:?}"),
+    }
+}
