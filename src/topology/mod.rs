@@ -118,6 +118,63 @@ pub struct Offenders {
     pub degenerate_face: Option<u32>,
 }
 
+/// The connected components of a mesh: faces connected through shared vertices.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Components {
+    /// The number of components.
+    pub count: u32,
+    /// Each vertex's component, or `u32::MAX` for a vertex that no non-degenerate face uses.
+    pub of_vertex: Vec<u32>,
+}
+
+impl Components {
+    /// The component of triangle `t` (`None` for a degenerate triangle).
+    pub fn of_triangle(&self, t: &[VertexId; 3]) -> Option<u32> {
+        let c = self.of_vertex[t[0] as usize];
+        (!is_degenerate(t) && c != u32::MAX).then_some(c)
+    }
+}
+
+/// Labels the components, numbered in the order of each component's first non-degenerate
+/// face in the file. Every report and result of hantun numbers components this way.
+///
+/// # Complexity
+/// O(F α(V)) time, 8 bytes per vertex.
+pub fn components(mesh: &Mesh) -> Components {
+    let nv = mesh.positions.len();
+    let mut sets = UnionFind::new(nv);
+    let kept = || mesh.triangles.iter().filter(|t| !is_degenerate(t));
+    for t in kept() {
+        sets.union(t[0], t[1]);
+        sets.union(t[0], t[2]);
+    }
+    let mut of_root = vec![u32::MAX; nv];
+    let mut count = 0u32;
+    for t in kept() {
+        let r = sets.find(t[0]) as usize;
+        if of_root[r] == u32::MAX {
+            of_root[r] = count;
+            count += 1;
+        }
+    }
+    let mut used = vec![false; nv];
+    for t in kept() {
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    let of_vertex = (0..nv)
+        .map(|v| {
+            if used[v] {
+                of_root[sets.find(v as u32) as usize]
+            } else {
+                u32::MAX
+            }
+        })
+        .collect();
+    Components { count, of_vertex }
+}
+
 fn is_degenerate(t: &[VertexId; 3]) -> bool {
     t[0] == t[1] || t[1] == t[2] || t[0] == t[2]
 }
@@ -139,27 +196,10 @@ pub fn analyze(mesh: &Mesh) -> MeshInfo {
     let degenerate_faces = keep.iter().filter(|k| !**k).count() as u64;
     let table = EdgeTable::build(faces, |i| keep[i]);
 
-    // Components: faces connected through shared vertices.
-    let mut vsets = UnionFind::new(nv);
-    let mut used = vec![false; nv];
-    for (t, _) in faces.iter().zip(&keep).filter(|(_, k)| **k) {
-        vsets.union(t[0], t[1]);
-        vsets.union(t[0], t[2]);
-        for &v in t {
-            used[v as usize] = true;
-        }
-    }
-    // Component ids in the order of each component's first face.
-    let mut comp_of_root = vec![u32::MAX; nv];
-    let mut ncomp = 0u32;
-    for (t, _) in faces.iter().zip(&keep).filter(|(_, k)| **k) {
-        let r = vsets.find(t[0]) as usize;
-        if comp_of_root[r] == u32::MAX {
-            comp_of_root[r] = ncomp;
-            ncomp += 1;
-        }
-    }
-    let mut comp_of_vertex = |v: VertexId| comp_of_root[vsets.find(v) as usize] as usize;
+    let labels = components(mesh);
+    let used: Vec<bool> = labels.of_vertex.iter().map(|&c| c != u32::MAX).collect();
+    let ncomp = labels.count;
+    let comp_of_vertex = |v: VertexId| labels.of_vertex[v as usize] as usize;
     let mut comps: Vec<ComponentInfo> = (0..ncomp as u64)
         .map(|c| ComponentInfo {
             component: c,
