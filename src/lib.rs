@@ -34,6 +34,7 @@
 #![deny(missing_docs)]
 #![deny(unsafe_code)]
 
+pub mod annotation;
 pub mod error;
 pub mod input;
 pub mod mesh;
