@@ -470,6 +470,40 @@ pub(crate) fn rank(vectors: &[Vec<u64>]) -> usize {
     basis.len()
 }
 
+/// A basis of the combinations that sum to zero: the bit vectors `x` (bit `j` for
+/// `rows[j]`) with `XOR of rows[j] over the bits of x = 0`, each of `ceil(rows.len() / 64)`
+/// words, in a fixed order (Gaussian elimination in row order).
+pub(crate) fn kernel(rows: &[Vec<u64>]) -> Vec<Vec<u64>> {
+    let words = rows.len().div_ceil(64);
+    // Reduced rows: (leading bit, value, combination of input rows that gives it).
+    let mut basis: Vec<(usize, Vec<u64>, Vec<u64>)> = Vec::new();
+    let mut out = Vec::new();
+    for (j, r) in rows.iter().enumerate() {
+        let mut x = r.clone();
+        let mut c = vec![0u64; words];
+        c[j / 64] |= 1 << (j % 64);
+        for (lead, row, comb) in &basis {
+            if x[lead / 64] >> (lead % 64) & 1 == 1 {
+                xor_into(&mut x, row);
+                xor_into(&mut c, comb);
+            }
+        }
+        match lowest_bit(&x) {
+            None => out.push(c),
+            Some(lead) => {
+                for (_, row, comb) in basis.iter_mut() {
+                    if row[lead / 64] >> (lead % 64) & 1 == 1 {
+                        xor_into(row, &x);
+                        xor_into(comb, &c);
+                    }
+                }
+                basis.push((lead, x, c));
+            }
+        }
+    }
+    out
+}
+
 fn lowest_bit(x: &[u64]) -> Option<usize> {
     x.iter()
         .enumerate()
@@ -678,6 +712,25 @@ mod tests {
         assert_eq!(rank(&[v(3), v(5), v(6)]), 2);
         assert_eq!(rank(&[v(3), v(5), v(7)]), 3);
         assert_eq!(rank(&[vec![0, 1], vec![1, 1], vec![1, 0]]), 2);
+    }
+
+    #[test]
+    fn kernel_of_bit_vectors() {
+        let rows: Vec<Vec<u64>> = [3u64, 5, 6, 0, 1].iter().map(|&x| vec![x]).collect();
+        let k = kernel(&rows);
+        // 3 ^ 5 ^ 6 = 0 and row 3 is zero: two independent relations.
+        assert_eq!(k.len(), 2);
+        for x in &k {
+            let mut sum = vec![0u64];
+            for (j, r) in rows.iter().enumerate() {
+                if x[0] >> j & 1 == 1 {
+                    xor_into(&mut sum, r);
+                }
+            }
+            assert!(is_zero(&sum) && !is_zero(x));
+        }
+        assert_eq!(rank(&k), 2);
+        assert!(kernel(&[vec![1], vec![2]]).is_empty());
     }
 
     #[test]

@@ -118,6 +118,20 @@ pub enum Error {
         /// The operating system's reason.
         source: io::Error,
     },
+    /// A loops file that cannot be checked: not JSON in the loops format, or a loop that
+    /// is not a closed walk on the mesh's edges (`what` names the loop and the reason).
+    #[error("{path}: {what}")]
+    Loops {
+        /// The loops file as the user named it.
+        path: PathBuf,
+        /// What is wrong, naming the loop (`handles[3]: ...`).
+        what: String,
+    },
+    /// A check that cannot be carried out on this geometry (degenerate or
+    /// self-intersecting faces, no enclosed volume): neither a bad input for certain nor a
+    /// bug.
+    #[error("cannot verify: {0}")]
+    Unverifiable(String),
     /// A broken internal invariant: a bug in this library, never the user's fault.
     #[error("internal error (please report): {0}")]
     Internal(String),
@@ -142,6 +156,9 @@ impl Error {
     /// True when the error is the input's or the caller's fault rather than this library's or
     /// the machine's: the command line exits with 2 for these and 1 for the rest.
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, Error::Input(_) | Error::Open { .. })
+        matches!(
+            self,
+            Error::Input(_) | Error::Open { .. } | Error::Loops { .. }
+        )
     }
 }

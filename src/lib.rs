@@ -16,6 +16,13 @@
 //! storage and the loop outputs are the next stages; [`storage`] already holds the memory
 //! map through which every file is read.
 //!
+//! Beside the pipeline:
+//! - [`annotation`]: the Z2 homology class of every edge (tree-cotree), so that the class of
+//!   any cycle is a XOR of bit vectors; used by tightening and by the checker.
+//! - [`verify`]: `hantun verify`, a checker of loops files that shares no code with the
+//!   sweep or the pipeline's linking numbers: its own basis of H1, orientation, push-offs
+//!   and exact linking numbers, each checked against intersection numbers.
+//!
 //! ## Memory maps
 //! Input files are mapped read-only. A file must not be modified or truncated while hantun
 //! reads it: that is the condition under which a map is sound, and it cannot be checked.
@@ -41,6 +48,7 @@ pub mod mesh;
 #[allow(unsafe_code)]
 pub mod storage;
 pub mod topology;
+pub mod verify;
 
 pub use error::{Error, Result};
 pub use mesh::Mesh;

@@ -1,0 +1,847 @@
+//! `hantun verify`: an independent check of handle and tunnel loops.
+//!
+//! Given a mesh and a loops file, it decides for each loop whether it is a handle loop, a
+//! tunnel loop, neither, or null-homologous, and whether each family of each component is a
+//! basis of the right kind. It trusts nothing of the pipeline: it does not call the Reeb
+//! sweep or the pipeline's linking code, and computes its own basis of H1(M), its own
+//! orientation, push-offs and linking numbers, so that a bug in the pipeline cannot hide
+//! itself by being repeated here.
+//!
+//! # What is checked
+//! Per closed component M of genus g (holes sealed with a vertex at each boundary's
+//! centroid, as the pipeline does; I and O are the inside and outside of M alone):
+//! 1. Faces are oriented consistently by a breadth-first search over faces and turned
+//!    outward by the sign of the enclosed volume.
+//! 2. The annotation ([`crate::annotation`]) gives each loop's class in H1(M; Z2) and a basis
+//!    `b_1 .. b_2g` of fundamental cycles.
+//! 3. Each `b_k` is pushed off into O (`b_k+`) and into I (`b_k-`), and each loop `l` to both
+//!    sides, with a certificate that the push-off did not pass through the surface
+//!    (`pushoff`).
+//! 4. `Lk(l, b_k+)` is computed as `Lk(l-, b_k+)` (pushing `l` inward does not cross `b_k+`),
+//!    and `Lk(l, b_k-)` as `Lk(l+, b_k-)`, by exact crossing counts in a projection (`link`).
+//! 5. Every pair is checked against the identity `Lk(l, b+) + Lk(l, b-) = l . b` (mod 2),
+//!    whose right side, the intersection number on M, is computed combinatorially from
+//!    the walk beside `b` on the surface; the intersection form of the basis itself must be
+//!    symmetric, zero on the diagonal and invertible.
+//! 6. By Alexander duality, `l` is a handle (or null) iff `Lk(l, b_k+) = 0` for all `k`,
+//!    and a tunnel (or null) iff `Lk(l, b_k-) = 0` for all `k`.
+//!
+//! A component passes when it has exactly g handles and g tunnels, every one of its class,
+//! and each family's classes have rank g. Components whose genus is undefined (not an
+//! orientable manifold) are reported and skipped.
+//!
+//! # Complexity
+//! O(F log F) for the topology, then per component of genus g with basis cycles of total
+//! length B and loops of total length L: push-offs in O((B + L) k) where k is the number of
+//! faces near each ribbon triangle (a uniform grid), and linking in O(L c) where c is the
+//! number of basis push-off segments near a loop segment in projection (a 2D grid). Memory:
+//! the annotation (O(g F) bits) and the push-offs (O(B + L) points).
+
+pub mod loops_file;
+
+mod geom;
+mod link;
+mod pushoff;
+mod surface;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::annotation::{is_zero, kernel, rank, xor_into};
+use crate::error::{Error, Result};
+use crate::mesh::Mesh;
+use crate::topology;
+
+pub use loops_file::{Family, LoopSpec, LoopsFile};
+
+use geom::{norm, sub, TriangleGrid, V3};
+use pushoff::{push_off, Side};
+use surface::{Stop, Surface};
+
+/// What a loop is, as the check finds it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LoopClass {
+    /// Non-null, and links no cycle pushed into the outside: trivial in H1(I) (it bounds
+    /// in the solid), non-trivial in H1(O).
+    Handle,
+    /// Non-null, and links no cycle pushed into the inside: trivial in H1(O).
+    Tunnel,
+    /// Non-null, and neither of the above.
+    Neither,
+    /// Null-homologous on the surface.
+    Null,
+}
+
+impl std::fmt::Display for LoopClass {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            LoopClass::Handle => "handle",
+            LoopClass::Tunnel => "tunnel",
+            LoopClass::Neither => "neither",
+            LoopClass::Null => "null",
+        })
+    }
+}
+
+/// One loop of the file, checked.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LoopReport {
+    /// The list it came in.
+    pub family: Family,
+    /// Its position in that list.
+    pub index: usize,
+    /// Its component.
+    pub component: u64,
+    /// What it is.
+    pub class: LoopClass,
+    /// Its number of closed walks.
+    pub cycles: usize,
+    /// Its number of walk vertices (over all its walks).
+    pub vertices: usize,
+    /// Its Euclidean length in input units.
+    pub length: f64,
+    /// One closed walk of at least three vertices that visits no vertex twice.
+    pub simple: bool,
+}
+
+/// One family (handles or tunnels) of one component.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct FamilyReport {
+    /// Loops of the family on the component.
+    pub loops: usize,
+    /// How many of them are of the family's class.
+    pub of_class: usize,
+    /// Rank of their classes in H1(M; Z2).
+    pub rank: usize,
+    /// `loops == of_class == rank == genus`.
+    pub passed: bool,
+}
+
+/// One component of the mesh.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct ComponentReport {
+    /// Its number (see [`crate::topology::components`]).
+    pub component: u64,
+    /// Its genus (of the surface with holes sealed); `null` when undefined.
+    pub genus: Option<u64>,
+    /// False when it was skipped (undefined genus).
+    pub checked: bool,
+    /// Holes sealed before the check.
+    pub sealed_holes: usize,
+    /// Its handles.
+    pub handles: FamilyReport,
+    /// Its tunnels.
+    pub tunnels: FamilyReport,
+    /// Both families passed (true for a skipped component).
+    pub passed: bool,
+}
+
+/// The result of [`verify`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// Every component passed.
+    pub passed: bool,
+    /// Every component, in order.
+    pub components: Vec<ComponentReport>,
+    /// Every loop: the handles, then the tunnels, in file order.
+    pub loops: Vec<LoopReport>,
+    /// Why it did not pass, one sentence each (empty when it passed).
+    pub problems: Vec<String>,
+}
+
+/// A loop mapped onto its component's surface.
+struct Walked {
+    class: Vec<u64>,
+    /// Its walks in local ids.
+    local: Vec<Vec<u32>>,
+}
+
+/// Checks the loops of `file` on `mesh`.
+///
+/// # Errors
+/// [`Error::Loops`] when a loop or component of the file does not fit the mesh (naming the
+/// loop and why: component out of range or without a genus, vertex out of range or on
+/// another component, consecutive vertices not joined by an edge of an input face);
+/// [`Error::Unverifiable`] when the geometry defeats the check (degenerate or
+/// self-intersecting faces, no enclosed volume, a contradiction between linking and
+/// intersection numbers); [`Error::Internal`] for a broken invariant.
+pub fn verify(mesh: &Mesh, file: &LoopsFile) -> Result<Report> {
+    let info = topology::analyze(mesh);
+    let labels = topology::components(mesh);
+    let nc = labels.count as usize;
+    let nv = mesh.positions.len();
+    let bad = |what: String| Error::Loops {
+        path: file.path.clone(),
+        what,
+    };
+    let plural = |n: usize, one: &str| {
+        if n == 1 {
+            format!("{n} {one}")
+        } else {
+            format!("{n} {one}s")
+        }
+    };
+
+    if let Some(claims) = &file.components {
+        for &(c, _) in claims {
+            if c >= nc as u64 {
+                return Err(bad(format!(
+                    "components: component {c} is out of range (the mesh has {})",
+                    plural(nc, "component")
+                )));
+            }
+        }
+    }
+    let mut referenced = vec![false; nc];
+    for l in &file.loops {
+        let name = l.name();
+        if l.component >= nc as u64 {
+            return Err(bad(format!(
+                "{name}: component {} is out of range (the mesh has {})",
+                l.component,
+                plural(nc, "component")
+            )));
+        }
+        let c = l.component as usize;
+        if info.per_component[c].genus.is_none() {
+            return Err(bad(format!(
+                "{name}: component {c} is not an orientable manifold surface, so it has no handle or tunnel loops"
+            )));
+        }
+        referenced[c] = true;
+        for (i, cycle) in l.cycles.iter().enumerate() {
+            let at = l.cycle_name(i);
+            for &v in cycle {
+                if v as usize >= nv {
+                    return Err(bad(format!(
+                        "{at}: vertex {v} is out of range (the mesh has {nv} vertices)"
+                    )));
+                }
+                match labels.of_vertex[v as usize] {
+                    u32::MAX => return Err(bad(format!("{at}: vertex {v} is on no face"))),
+                    vc if vc as usize != c => {
+                        return Err(bad(format!(
+                            "{at}: vertex {v} is on component {vc}, not {c}"
+                        )))
+                    }
+                    _ => {}
+                }
+            }
+            if cycle.len() < 2 {
+                return Err(bad(format!(
+                    "{at}: a closed walk needs at least two vertices"
+                )));
+            }
+        }
+    }
+
+    let needed: Vec<bool> = (0..nc)
+        .map(|c| info.per_component[c].genus.is_some_and(|g| g > 0) || referenced[c])
+        .collect();
+    let (surfaces, local) = surfaces(mesh, &info, &labels, &needed)?;
+
+    // Every loop is a closed walk on its component's input edges.
+    let mut walked = Vec::with_capacity(file.loops.len());
+    let mut reports = Vec::with_capacity(file.loops.len());
+    for l in &file.loops {
+        let surf = surfaces[l.component as usize]
+            .as_ref()
+            .expect("a referenced component has a surface");
+        let mut class = vec![0u64; surf.ann.words()];
+        let mut local_cycles = Vec::with_capacity(l.cycles.len());
+        for (i, cycle) in l.cycles.iter().enumerate() {
+            let w: Vec<u32> = cycle.iter().map(|&v| local[v as usize]).collect();
+            match surf.ann.walk_class(&w) {
+                Ok(x) => xor_into(&mut class, &x),
+                Err(e) => {
+                    let next = (e.position + 1) % cycle.len();
+                    return Err(bad(format!(
+                        "{}: vertices {} and {} (positions {} and {next}) are not joined by an edge of the mesh, so it is not a closed walk",
+                        l.cycle_name(i),
+                        cycle[e.position],
+                        cycle[next],
+                        e.position
+                    )));
+                }
+            }
+            local_cycles.push(w);
+        }
+        reports.push(LoopReport {
+            family: l.family,
+            index: l.index,
+            component: l.component,
+            class: LoopClass::Null,
+            cycles: l.cycles.len(),
+            vertices: l.cycles.iter().map(Vec::len).sum(),
+            length: length(&mesh.positions, &l.cycles),
+            simple: is_simple(&l.cycles),
+        });
+        walked.push(Walked {
+            class,
+            local: local_cycles,
+        });
+    }
+
+    // The linking check, component by component.
+    for (c, surf) in surfaces.iter().enumerate() {
+        let Some(surf) = surf else { continue };
+        if surf.ann.genus() == 0 {
+            continue;
+        }
+        let here: Vec<usize> = (0..file.loops.len())
+            .filter(|&i| file.loops[i].component == c as u64)
+            .collect();
+        let items: Vec<(&Walked, String)> = here
+            .iter()
+            .map(|&i| (&walked[i], file.loops[i].name()))
+            .collect();
+        let classes = classify(surf, &items)?;
+        for (&i, class) in here.iter().zip(classes) {
+            reports[i].class = class;
+        }
+    }
+
+    // Families.
+    let mut problems = Vec::new();
+    let claimed: std::collections::BTreeMap<u64, u64> =
+        file.components.iter().flatten().copied().collect();
+    let mut components = Vec::with_capacity(nc);
+    for (c, ci) in info.per_component.iter().enumerate() {
+        let family = |f: Family, problems: &mut Vec<String>| -> FamilyReport {
+            let members: Vec<usize> = (0..reports.len())
+                .filter(|&i| reports[i].component == c as u64 && reports[i].family == f)
+                .collect();
+            let want = match f {
+                Family::Handle => LoopClass::Handle,
+                Family::Tunnel => LoopClass::Tunnel,
+            };
+            let of_class = members
+                .iter()
+                .filter(|&&i| reports[i].class == want)
+                .count();
+            let classes: Vec<Vec<u64>> = members.iter().map(|&i| walked[i].class.clone()).collect();
+            let r = rank(&classes);
+            let Some(g) = ci.genus else {
+                return FamilyReport {
+                    loops: members.len(),
+                    of_class,
+                    rank: r,
+                    passed: true,
+                };
+            };
+            let g = g as usize;
+            if members.len() != g {
+                problems.push(format!(
+                    "component {c}: {} for genus {g}",
+                    plural(members.len(), &f.to_string())
+                ));
+            }
+            for &i in &members {
+                let class = reports[i].class;
+                if class != want {
+                    let what = match class {
+                        LoopClass::Null => "null-homologous".to_string(),
+                        LoopClass::Neither => "neither a handle nor a tunnel".to_string(),
+                        other => format!("a {other}"),
+                    };
+                    problems.push(format!(
+                        "{}[{}] (component {c}) is {what}, not a {f}",
+                        f.key(),
+                        reports[i].index
+                    ));
+                }
+            }
+            if members.len() == g && r < g {
+                problems.push(format!(
+                    "component {c}: the {} are not independent (rank {r}, genus {g})",
+                    f.key()
+                ));
+            }
+            FamilyReport {
+                loops: members.len(),
+                of_class,
+                rank: r,
+                passed: members.len() == g && of_class == g && r == g,
+            }
+        };
+        let handles = family(Family::Handle, &mut problems);
+        let tunnels = family(Family::Tunnel, &mut problems);
+        if let (Some(&said), Some(g)) = (claimed.get(&(c as u64)), ci.genus) {
+            if said != g {
+                problems.push(format!(
+                    "component {c}: the loops file says genus {said}, the mesh's genus is {g}"
+                ));
+            }
+        }
+        let genus_ok = match (claimed.get(&(c as u64)), ci.genus) {
+            (Some(&said), Some(g)) => said == g,
+            _ => true,
+        };
+        components.push(ComponentReport {
+            component: c as u64,
+            genus: ci.genus,
+            checked: ci.genus.is_some(),
+            sealed_holes: surfaces[c].as_ref().map_or(0, |s| s.sealed),
+            passed: handles.passed && tunnels.passed && genus_ok,
+            handles,
+            tunnels,
+        });
+    }
+    Ok(Report {
+        passed: problems.is_empty(),
+        components,
+        loops: reports,
+        problems,
+    })
+}
+
+/// The Euclidean length of closed walks (global ids, already checked to be in range).
+fn length(positions: &[[f64; 3]], cycles: &[Vec<u32>]) -> f64 {
+    cycles
+        .iter()
+        .map(|w| {
+            (0..w.len())
+                .map(|i| {
+                    norm(sub(
+                        positions[w[i] as usize],
+                        positions[w[(i + 1) % w.len()] as usize],
+                    ))
+                })
+                .sum::<f64>()
+        })
+        .sum()
+}
+
+fn is_simple(cycles: &[Vec<u32>]) -> bool {
+    if cycles.len() != 1 || cycles[0].len() < 3 {
+        return false;
+    }
+    let mut v = cycles[0].clone();
+    v.sort_unstable();
+    v.windows(2).all(|w| w[0] != w[1])
+}
+
+/// The surfaces of the components marked `needed`, and every vertex's local id (its rank
+/// among its component's vertices).
+fn surfaces(
+    mesh: &Mesh,
+    info: &topology::MeshInfo,
+    labels: &topology::Components,
+    needed: &[bool],
+) -> Result<(Vec<Option<Surface>>, Vec<u32>)> {
+    let nc = labels.count as usize;
+    let nv = mesh.positions.len();
+    let mut local = vec![u32::MAX; nv];
+    let mut counts = vec![0u32; nc];
+    let mut verts: Vec<Vec<u32>> = vec![Vec::new(); nc];
+    for (v, &c) in labels.of_vertex.iter().enumerate() {
+        if c != u32::MAX {
+            local[v] = counts[c as usize];
+            counts[c as usize] += 1;
+            if needed[c as usize] {
+                verts[c as usize].push(v as u32);
+            }
+        }
+    }
+    let mut faces: Vec<Vec<[u32; 3]>> = vec![Vec::new(); nc];
+    for t in &mesh.triangles {
+        if let Some(c) = labels.of_triangle(t) {
+            if needed[c as usize] {
+                faces[c as usize].push(*t);
+            }
+        }
+    }
+    let surfaces = verts
+        .into_par_iter()
+        .zip(faces)
+        .enumerate()
+        .map(|(c, (verts, faces))| {
+            if !needed[c] {
+                return Ok(None);
+            }
+            let open = info.per_component[c].boundary_loops > 0;
+            Surface::new(&mesh.positions, verts, faces.into_iter(), &local, c, open).map(Some)
+        })
+        .collect::<Result<_>>()?;
+    Ok((surfaces, local))
+}
+
+/// The checker's basis of H1(M) on one surface of positive genus: the fundamental cycles,
+/// their intersection cochain, and their push-offs to both sides.
+struct Basis<'s> {
+    surf: &'s Surface,
+    cycles: Vec<Vec<u32>>,
+    words: usize,
+    /// Row of `table` for each edge crossed by the walk beside some basis cycle: bit `k`
+    /// counts (mod 2) the crossings of that edge by the walk beside `b_k`, so `l . b_k` is
+    /// the XOR of the rows over `l`'s edges.
+    slot: Vec<u32>,
+    table: Vec<u64>,
+    grid: TriangleGrid,
+}
+
+/// Targets for linking: the basis pushed out (`b_k+`) and in (`b_k-`).
+struct Linker {
+    out: link::Targets,
+    inn: link::Targets,
+}
+
+impl<'s> Basis<'s> {
+    fn new(surf: &'s Surface) -> Result<Basis<'s>> {
+        let cycles = surf.ann.basis_cycles();
+        let n = cycles.len();
+        let words = surf.ann.words();
+        let crossed: Vec<Vec<u32>> = cycles
+            .par_iter()
+            .map(|b| {
+                surf.beside(b)
+                    .iter()
+                    .filter_map(|&(s, _)| match s {
+                        Stop::Crossing { edge, .. } => Some(edge),
+                        Stop::Corner { .. } => None,
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut slot = vec![u32::MAX; surf.ann.edge_count()];
+        let mut table: Vec<u64> = Vec::new();
+        for (k, edges) in crossed.iter().enumerate() {
+            for &e in edges {
+                if slot[e as usize] == u32::MAX {
+                    slot[e as usize] = (table.len() / words) as u32;
+                    table.extend(std::iter::repeat(0).take(words));
+                }
+                table[slot[e as usize] as usize * words + k / 64] ^= 1 << (k % 64);
+            }
+        }
+        let basis = Basis {
+            surf,
+            cycles,
+            words,
+            slot,
+            table,
+            grid: TriangleGrid::new(&surf.positions, &surf.triangles),
+        };
+        // The intersection form of a basis of an orientable closed surface is alternating
+        // (symmetric with zero diagonal over Z2) and invertible.
+        let omega: Vec<Vec<u64>> = basis
+            .cycles
+            .iter()
+            .map(|b| basis.intersections(std::slice::from_ref(b)))
+            .collect();
+        for j in 0..n {
+            if bit(&omega[j], j) || (0..n).any(|k| bit(&omega[j], k) != bit(&omega[k], j)) {
+                return Err(Error::Internal(format!(
+                    "the intersection form of the basis is not alternating at cycle {j}"
+                )));
+            }
+        }
+        if rank(&omega) != n {
+            return Err(Error::Internal(
+                "the intersection form of the basis is singular".into(),
+            ));
+        }
+        Ok(basis)
+    }
+
+    /// `l . b_k` for every `k`, for the 1-cycle `walks` (local ids, checked walks).
+    fn intersections(&self, walks: &[Vec<u32>]) -> Vec<u64> {
+        let mut x = vec![0u64; self.words];
+        for w in walks {
+            for i in 0..w.len() {
+                let e = self
+                    .surf
+                    .ann
+                    .edge_id(w[i], w[(i + 1) % w.len()])
+                    .expect("a checked walk");
+                if self.slot[e] != u32::MAX {
+                    let r = self.slot[e] as usize * self.words;
+                    xor_into(&mut x, &self.table[r..r + self.words]);
+                }
+            }
+        }
+        x
+    }
+
+    /// The push-offs of the closed walks `walks` to `side`.
+    fn push(&self, walks: &[Vec<u32>], side: Side) -> Result<Vec<Vec<V3>>> {
+        walks
+            .par_iter()
+            .map(|w| push_off(self.surf, &self.grid, w, side))
+            .collect()
+    }
+
+    /// Pushes the basis to both sides.
+    fn linker(&self) -> Result<Linker> {
+        let out = self.push(&self.cycles, Side::Out)?;
+        let inn = self.push(&self.cycles, Side::In)?;
+        // Every push-off lies within half an inradius of the surface, so within the
+        // bounding box's diagonal of its centre.
+        let (center, radius) = (self.surf.bbox.center(), self.surf.bbox.diagonal());
+        Ok(Linker {
+            out: link::Targets::new(out, center, radius),
+            inn: link::Targets::new(inn, center, radius),
+        })
+    }
+
+    /// The bit vectors `Lk(l, b_k+) mod 2` and `Lk(l, b_k-) mod 2` of the 1-cycle `walks`
+    /// from its push-offs `l_out` and `l_in`, each pair checked against `l . b_k`.
+    fn links(
+        &self,
+        linker: &Linker,
+        name: &str,
+        walks: &[Vec<u32>],
+        l_out: &[Vec<V3>],
+        l_in: &[Vec<V3>],
+    ) -> Result<(Vec<u64>, Vec<u64>)> {
+        let none = || {
+            Error::Unverifiable(format!(
+                "{name}: every projection direction is degenerate for its linking numbers"
+            ))
+        };
+        // Lk(l, b+) = Lk(l-, b+) and Lk(l, b-) = Lk(l+, b-): each pair on opposite sides.
+        let plus = linker.out.linking(l_in).ok_or_else(none)?;
+        let minus = linker.inn.linking(l_out).ok_or_else(none)?;
+        let inter = self.intersections(walks);
+        let (mut p_bits, mut m_bits) = (vec![0u64; self.words], vec![0u64; self.words]);
+        for k in 0..self.cycles.len() {
+            let (p, m) = (plus[k].rem_euclid(2) == 1, minus[k].rem_euclid(2) == 1);
+            if p ^ m != bit(&inter, k) {
+                return Err(Error::Unverifiable(format!(
+                    "{name}: linking numbers with basis cycle {k} (outside {}, inside {}) contradict their intersection number {} on the surface; the surface may intersect itself",
+                    plus[k],
+                    minus[k],
+                    bit(&inter, k) as u8
+                )));
+            }
+            p_bits[k / 64] |= (p as u64) << (k % 64);
+            m_bits[k / 64] |= (m as u64) << (k % 64);
+        }
+        Ok((p_bits, m_bits))
+    }
+}
+
+fn bit(x: &[u64], k: usize) -> bool {
+    x[k / 64] >> (k % 64) & 1 == 1
+}
+
+/// A loop's push-offs out and in, one closed polyline per walk.
+type Pushes = (Vec<Vec<V3>>, Vec<Vec<V3>>);
+
+/// Classifies the loops of one surface of positive genus.
+fn classify(surf: &Surface, loops: &[(&Walked, String)]) -> Result<Vec<LoopClass>> {
+    let basis = Basis::new(surf)?;
+    let pushes: Vec<Pushes> = loops
+        .par_iter()
+        .map(|(l, name)| {
+            let named = |e: Error| match e {
+                Error::Unverifiable(why) => Error::Unverifiable(format!("{name}: {why}")),
+                other => other,
+            };
+            Ok((
+                basis.push(&l.local, Side::Out).map_err(named)?,
+                basis.push(&l.local, Side::In).map_err(named)?,
+            ))
+        })
+        .collect::<Result<_>>()?;
+    let linker = basis.linker()?;
+    loops
+        .par_iter()
+        .zip(&pushes)
+        .map(|((l, name), (l_out, l_in))| {
+            let (plus, minus) = basis.links(&linker, name, &l.local, l_out, l_in)?;
+            // Alexander duality: a handle links nothing pushed out, a tunnel nothing
+            // pushed in.
+            Ok(match (is_zero(&l.class), is_zero(&plus), is_zero(&minus)) {
+                (true, true, true) => LoopClass::Null,
+                (true, _, _) => {
+                    return Err(Error::Unverifiable(format!(
+                        "{name}: null-homologous, yet it links a pushed-off basis cycle; the surface may intersect itself"
+                    )))
+                }
+                (false, true, true) => {
+                    return Err(Error::Internal(format!(
+                        "{name}: a non-null loop links nothing on either side"
+                    )))
+                }
+                (false, true, false) => LoopClass::Handle,
+                (false, false, true) => LoopClass::Tunnel,
+                (false, false, false) => LoopClass::Neither,
+            })
+        })
+        .collect()
+}
+
+/// Handle and tunnel loops found by the checker's own means, as a loops file.
+///
+/// For every closed component of genus g (holes sealed), the linking numbers of the
+/// fundamental cycles with their own push-offs give two 2g x 2g matrices over Z2; the
+/// classes that link nothing pushed out are the handles, those that link nothing pushed in
+/// the tunnels (each a g-dimensional space, by Alexander duality), and a basis of each is
+/// written as loops of several cycles (the fundamental cycles that sum to it). The loops
+/// are far from shortest and not what the pipeline computes: this is a reference for tests
+/// and benchmarks of the check, and an answer key for small inputs. `path` names the file
+/// in messages.
+///
+/// # Errors
+/// As [`verify`], for geometry the checker cannot decide; components without a genus are
+/// left out.
+///
+/// # Complexity
+/// As [`verify`] of 2g loops per component, the fundamental cycles.
+pub fn reference_loops(mesh: &Mesh, path: &std::path::Path) -> Result<LoopsFile> {
+    let info = topology::analyze(mesh);
+    let labels = topology::components(mesh);
+    let needed: Vec<bool> = info
+        .per_component
+        .iter()
+        .map(|c| c.genus.is_some_and(|g| g > 0))
+        .collect();
+    let (surfaces, _) = surfaces(mesh, &info, &labels, &needed)?;
+    let mut loops = Vec::new();
+    let mut counts = [0usize; 2];
+    for (c, surf) in surfaces.iter().enumerate() {
+        let Some(surf) = surf else { continue };
+        let basis = Basis::new(surf)?;
+        let linker = basis.linker()?;
+        let n = basis.cycles.len();
+        // Row j: Lk(b_j, b_k+) and Lk(b_j, b_k-) over k, from the targets themselves
+        // (b_j- against b_k+, b_j+ against b_k-).
+        let rows: Vec<(Vec<u64>, Vec<u64>)> = (0..n)
+            .into_par_iter()
+            .map(|j| {
+                let name = format!("basis cycle {j} of component {c}");
+                basis.links(
+                    &linker,
+                    &name,
+                    std::slice::from_ref(&basis.cycles[j]),
+                    std::slice::from_ref(&linker.out.curves()[j]),
+                    std::slice::from_ref(&linker.inn.curves()[j]),
+                )
+            })
+            .collect::<Result<_>>()?;
+        let (plus, minus): (Vec<Vec<u64>>, Vec<Vec<u64>>) = rows.into_iter().unzip();
+        for (f, (family, m)) in [(Family::Handle, &plus), (Family::Tunnel, &minus)]
+            .into_iter()
+            .enumerate()
+        {
+            let sums = kernel(m);
+            if sums.len() != n / 2 {
+                return Err(Error::Unverifiable(format!(
+                    "component {c}: {} independent {}s found for genus {}; the surface may intersect itself",
+                    sums.len(),
+                    family,
+                    n / 2
+                )));
+            }
+            for x in sums {
+                let cycles = (0..n)
+                    .filter(|&j| bit(&x, j))
+                    .map(|j| {
+                        surf.avoid_seals(&basis.cycles[j])
+                            .iter()
+                            .map(|&v| surf.global[v as usize])
+                            .collect()
+                    })
+                    .collect();
+                loops.push(LoopSpec {
+                    family,
+                    index: counts[f],
+                    component: c as u64,
+                    cycles,
+                });
+                counts[f] += 1;
+            }
+        }
+    }
+    loops.sort_by_key(|l| l.family == Family::Tunnel);
+    Ok(LoopsFile {
+        path: path.into(),
+        components: Some(
+            info.per_component
+                .iter()
+                .filter_map(|c| c.genus.map(|g| (c.component, g)))
+                .collect(),
+        ),
+        loops,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hantun_gen::{Shape, TorusParams};
+    use std::path::PathBuf;
+
+    fn mesh_of(s: &Shape) -> Mesh {
+        Mesh {
+            positions: s.positions.clone(),
+            triangles: s.faces.clone(),
+            polygons: s.faces.len() as u64,
+        }
+    }
+
+    fn file(handles: &[Vec<u32>], tunnels: &[Vec<u32>]) -> LoopsFile {
+        let mut loops = Vec::new();
+        for (family, list) in [(Family::Handle, handles), (Family::Tunnel, tunnels)] {
+            for (index, w) in list.iter().enumerate() {
+                loops.push(LoopSpec {
+                    family,
+                    index,
+                    component: 0,
+                    cycles: vec![w.clone()],
+                });
+            }
+        }
+        LoopsFile {
+            path: PathBuf::from("t.json"),
+            components: None,
+            loops,
+        }
+    }
+
+    #[test]
+    fn torus_meridian_is_a_handle_and_longitude_a_tunnel() {
+        let p = TorusParams {
+            nu: 16,
+            nv: 8,
+            ..TorusParams::default()
+        };
+        let mut s = hantun_gen::torus(&p);
+        let meridian: Vec<u32> = (0..p.nv).collect();
+        let longitude: Vec<u32> = (0..p.nu).map(|i| i * p.nv).collect();
+        for pass in 0..3 {
+            if pass == 1 {
+                s.rotate(5);
+            }
+            if pass == 2 {
+                s.add_noise(0.1, 3);
+            }
+            let mesh = mesh_of(&s);
+            let r = verify(
+                &mesh,
+                &file(
+                    std::slice::from_ref(&meridian),
+                    std::slice::from_ref(&longitude),
+                ),
+            )
+            .unwrap();
+            assert!(r.passed, "pass {pass}: {:?}", r.problems);
+            assert_eq!(r.loops[0].class, LoopClass::Handle);
+            assert_eq!(r.loops[1].class, LoopClass::Tunnel);
+            assert!(r.loops[0].simple);
+            let r = verify(
+                &mesh,
+                &file(
+                    std::slice::from_ref(&longitude),
+                    std::slice::from_ref(&meridian),
+                ),
+            )
+            .unwrap();
+            assert!(!r.passed);
+            assert_eq!(r.loops[0].class, LoopClass::Tunnel);
+            assert_eq!(r.loops[1].class, LoopClass::Handle);
+        }
+    }
+}
