@@ -1,7 +1,8 @@
 //! The `hantun` command line: a thin layer over the library.
 //!
-//! Exit codes: 0 success, 2 bad input or bad options, 1 internal failure. Results go to
-//! stdout (or to files), messages to stderr; it never prompts.
+//! Exit codes: 0 success, 2 bad input or bad options, 1 internal failure, 3 verification
+//! failed (`hantun verify` only). Results go to stdout (or to files), messages to stderr; it
+//! never prompts.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -30,6 +31,31 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Check a loops file against its mesh, independently of the pipeline that wrote it.
+    ///
+    /// For each component of genus g, the handles must be g loops that are handle loops
+    /// (null in the solid, not in the outside) and independent in H1(M; Z2), and likewise
+    /// the tunnels. Classes come from the checker's own annotations, push-offs and linking
+    /// numbers (Alexander duality), with every linking number checked against the
+    /// intersection number on the surface.
+    ///
+    /// Exit codes: 0 every component passed; 3 verification failed (the loops were read
+    /// and checked, and some loop or family is wrong); 2 bad input (unreadable files, a
+    /// loop that is not a closed walk on the mesh's edges, an index out of range); 1
+    /// internal failure, or geometry the checker cannot decide (degenerate or
+    /// self-intersecting faces).
+    #[command(
+        after_help = "Exit codes: 0 passed, 3 verification failed, 2 bad input, 1 internal failure."
+    )]
+    Verify {
+        /// The mesh (PLY or OFF); `-` reads standard input.
+        mesh: PathBuf,
+        /// The loops file (JSON, `hantun-loops/1`); `-` reads standard input.
+        loops: PathBuf,
+        /// Print the report as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -43,10 +69,20 @@ fn main() -> ExitCode {
     };
     let result = match args.command {
         Command::Info { file, json } => cli::info(&file, json),
+        Command::Verify { mesh, loops, json } => {
+            cli::verify::run(&mesh, &loops, json).and_then(|passed| {
+                if passed {
+                    Ok(())
+                } else {
+                    Err(cli::Failure::VerificationFailed)
+                }
+            })
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(cli::Failure::BrokenPipe) => ExitCode::SUCCESS,
+        Err(cli::Failure::VerificationFailed) => ExitCode::from(3),
         Err(cli::Failure::Lib(e)) => {
             let _ = writeln!(std::io::stderr(), "hantun: {e}");
             ExitCode::from(if e.is_bad_input() { 2 } else { 1 })

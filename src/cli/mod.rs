@@ -1,5 +1,7 @@
 //! The subcommands: each turns parsed options into library calls and prints the result.
 
+pub mod verify;
+
 use std::io::{self, Write};
 use std::path::Path;
 
@@ -12,6 +14,8 @@ pub enum Failure {
     Lib(Error),
     /// Stdout was closed by the reader (`| head`): not a failure.
     BrokenPipe,
+    /// `hantun verify` read and checked the loops, and they did not pass (exit 3).
+    VerificationFailed,
 }
 
 impl From<Error> for Failure {
@@ -20,7 +24,7 @@ impl From<Error> for Failure {
     }
 }
 
-fn stdout_failure(e: io::Error) -> Failure {
+pub(crate) fn stdout_failure(e: io::Error) -> Failure {
     if e.kind() == io::ErrorKind::BrokenPipe {
         Failure::BrokenPipe
     } else {
