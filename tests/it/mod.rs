@@ -5,3 +5,4 @@ mod gen_shapes;
 mod manifest;
 mod ply_formats;
 mod util;
+mod verify;
