@@ -68,7 +68,14 @@ fn human(mesh: &Path, loops: &Path, r: &Report) -> String {
             )
         };
         let sealed = if c.sealed_holes > 0 {
-            format!(", {} holes sealed", c.sealed_holes)
+            format!(
+                ", {} sealed",
+                if c.sealed_holes == 1 {
+                    "1 hole".to_string()
+                } else {
+                    format!("{} holes", c.sealed_holes)
+                }
+            )
         } else {
             String::new()
         };

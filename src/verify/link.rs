@@ -398,6 +398,33 @@ mod tests {
     }
 
     #[test]
+    fn crossings_are_decided_exactly() {
+        let pt = |x: i64, y: i64, z: f64| Pt { x, y, z };
+        let cross = |a, b, c, d| crossing(a, b, c, d, 1e-12);
+        // A proper crossing, first segment on top, second turning counterclockwise.
+        match cross(pt(0, 0, 1.0), pt(2, 2, 1.0), pt(0, 2, 0.0), pt(2, 0, 0.0)) {
+            Crossing::Proper { sign, first_over } => assert_eq!((sign, first_over), (-1, true)),
+            _ => panic!("a proper crossing"),
+        }
+        match cross(pt(0, 0, 0.0), pt(2, 2, 0.0), pt(2, 0, 1.0), pt(0, 2, 1.0)) {
+            Crossing::Proper { sign, first_over } => assert_eq!((sign, first_over), (1, false)),
+            _ => panic!("a proper crossing"),
+        }
+        // Apart, a vertex on the other segment, collinear overlap, equal heights.
+        assert!(matches!(
+            cross(pt(0, 0, 0.0), pt(1, 0, 0.0), pt(0, 1, 1.0), pt(1, 1, 1.0)),
+            Crossing::None
+        ));
+        for (a, b, c, d) in [
+            (pt(0, 0, 0.0), pt(2, 0, 0.0), pt(1, 0, 1.0), pt(1, 5, 1.0)),
+            (pt(0, 0, 0.0), pt(4, 0, 0.0), pt(2, 0, 1.0), pt(6, 0, 1.0)),
+            (pt(0, 0, 0.5), pt(2, 2, 0.5), pt(0, 2, 0.0), pt(2, 0, 1.0)),
+        ] {
+            assert!(matches!(cross(a, b, c, d), Crossing::Degenerate));
+        }
+    }
+
+    #[test]
     fn hopf_link_and_unlinked_pairs() {
         let a = circle([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 1.0, 64);
         let b = circle([1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], 1.0, 64);

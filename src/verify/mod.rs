@@ -367,15 +367,13 @@ pub fn verify(mesh: &Mesh, file: &LoopsFile) -> Result<Report> {
         };
         let handles = family(Family::Handle, &mut problems);
         let tunnels = family(Family::Tunnel, &mut problems);
-        if let (Some(&said), Some(g)) = (claimed.get(&(c as u64)), ci.genus) {
-            if said != g {
+        let genus_ok = match (claimed.get(&(c as u64)), ci.genus) {
+            (Some(&said), Some(g)) if said != g => {
                 problems.push(format!(
                     "component {c}: the loops file says genus {said}, the mesh's genus is {g}"
                 ));
+                false
             }
-        }
-        let genus_ok = match (claimed.get(&(c as u64)), ci.genus) {
-            (Some(&said), Some(g)) => said == g,
             _ => true,
         };
         components.push(ComponentReport {

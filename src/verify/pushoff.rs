@@ -24,8 +24,9 @@
 //!
 //! A segment that fails has the heights `h` of both its ends halved, and is checked again;
 //! heights start at half the inradius of the faces involved. A curve that cannot be
-//! certified with heights above `1e-11` of the surface's size is reported as unverifiable
-//! (degenerate or self-intersecting faces).
+//! certified with heights above `1e-9` of the surface's size (some 500 times the resolution
+//! of the linking computation) is reported as unverifiable (degenerate or self-intersecting
+//! faces).
 
 use crate::error::{Error, Result};
 
@@ -76,7 +77,7 @@ pub(super) fn push_off(
     let sign = side.sign();
     let size = surf.bbox.diagonal();
     let tol = 1e-12 * size;
-    let min_h = 1e-11 * size;
+    let min_h = 1e-9 * size;
     let degenerate = |what: String| Error::Unverifiable(what);
 
     let mut lifts: Vec<Lift> = Vec::with_capacity(n);
@@ -277,4 +278,89 @@ fn segment_ok(
         }
     }
     Check::Ok
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hantun_gen::{check, GridParams, Shape, TorusParams};
+
+    fn surface_of(s: &Shape) -> Surface {
+        let ids: Vec<u32> = (0..s.positions.len() as u32).collect();
+        Surface::new(
+            &s.positions,
+            ids.clone(),
+            s.faces.iter().copied(),
+            &ids,
+            0,
+            false,
+        )
+        .unwrap()
+    }
+
+    /// Every push-off of every basis cycle, and of some walks that turn back on themselves,
+    /// stays off the surface and on its side, by the generator's own predicates.
+    fn check_shape(name: &str, s: &Shape) {
+        let surf = surface_of(s);
+        let grid = TriangleGrid::new(&surf.positions, &surf.triangles);
+        let mut walks = surf.ann.basis_cycles();
+        let b = walks[0].clone();
+        walks.push(vec![b[0], b[1]]);
+        walks.push(
+            b.iter()
+                .chain(b[1..b.len() - 1].iter().rev())
+                .copied()
+                .collect(),
+        );
+        for (i, w) in walks.iter().enumerate() {
+            for side in [Side::Out, Side::In] {
+                let c = push_off(&surf, &grid, w, side).unwrap();
+                assert!(
+                    !check::polyline_hits_surface(&s.positions, &s.faces, &c),
+                    "{name}: walk {i} {side:?} touches the surface"
+                );
+                for p in c.iter().step_by(7) {
+                    assert_eq!(
+                        check::point_inside(&s.positions, &s.faces, *p),
+                        side == Side::In,
+                        "{name}: walk {i} {side:?} is on the wrong side at {p:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn push_offs_clear_the_surface_on_their_side() {
+        let torus = hantun_gen::torus(&TorusParams {
+            nu: 20,
+            nv: 10,
+            ..TorusParams::default()
+        });
+        check_shape("torus", &torus);
+        // A thin tube of long triangles with a triangular cross-section: the first
+        // heights reach across the tube and must be lowered.
+        let thin = hantun_gen::torus(&TorusParams {
+            major: 1.0,
+            minor: 0.02,
+            nu: 8,
+            nv: 3,
+        });
+        check_shape("thin torus", &thin);
+        // Right-angled creases, convex and concave, and a rotated and noisy copy.
+        let mut lattice = hantun_gen::lattice(&GridParams::lattice(1, 1, 1));
+        check_shape("lattice", &lattice);
+        lattice.rotate(4);
+        lattice.add_noise(0.1, 5);
+        check_shape("lattice rotated+noise", &lattice);
+        // Beams one voxel thick between holes of two: walls thinner than the faces are wide.
+        let plate = hantun_gen::plate(&GridParams {
+            a: 2,
+            b: 2,
+            c: 0,
+            spacing: 3,
+            thickness: 1,
+        });
+        check_shape("thin plate", &plate);
+    }
 }

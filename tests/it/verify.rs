@@ -579,6 +579,39 @@ fn components_holes_and_the_reference_loops() {
     assert_eq!(r.code, Some(3));
     assert!(r.report["problems"].to_string().contains("component 1"));
 
+    // A wrong genus claim fails.
+    let claim = json!({
+        "components": [{"component": 0, "genus": 2}],
+        "handles": [entry(0, &L::W(meridian(&p, 0)))],
+        "tunnels": [entry(0, &L::W(longitude(&p, 0)))],
+    });
+    let r = verify(&a, &claim.to_string());
+    assert_eq!(r.code, Some(3));
+    assert!(r.report["problems"].to_string().contains("says genus 2"));
+
+    // A torus beside a fan of three triangles on one edge (non-manifold): that component
+    // is skipped, and a loop on it is refused.
+    let mut fan = a.clone();
+    let m = fan.positions.len() as u32;
+    fan.positions.extend([
+        [5.0, 0.0, 0.0],
+        [5.0, 1.0, 0.0],
+        [6.0, 0.0, 0.0],
+        [4.0, 0.0, 0.0],
+        [5.0, 0.0, 1.0],
+    ]);
+    fan.faces
+        .extend([[m, m + 1, m + 2], [m + 1, m, m + 3], [m, m + 1, m + 4]]);
+    let ok = loops_json(&[L::W(meridian(&p, 0))], &[L::W(longitude(&p, 0))]);
+    let r = verify(&fan, &ok);
+    assert_eq!(r.code, Some(0), "{}{}", r.stdout, r.stderr);
+    assert_eq!(r.report["components"][1]["checked"], false);
+    let on_fan =
+        json!({"handles": [{"component": 1, "vertices": [m, m + 1, m + 2]}], "tunnels": []});
+    let r = verify(&fan, &on_fan.to_string());
+    assert_eq!(r.code, Some(2));
+    assert!(r.stderr.contains("handles[0]") && r.stderr.contains("not an orientable manifold"));
+
     // A torus with a hole (one face left out) is sealed, and its rings still pass;
     // so do the checker's own reference loops.
     let mut holed = a.clone();
