@@ -32,7 +32,8 @@
 //!
 //! # Complexity
 //! O(F log F) time for the edge table (a parallel sort), O(g F) for the annotations; memory
-//! about 60 bytes per edge plus `8 * ceil(2g / 64)` bytes per edge not in T.
+//! about 50 bytes per edge plus `8 * ceil(2g / 64)` bytes per edge not in T (two thirds of
+//! the edges): some 120 MB for a million triangles of genus 176.
 
 use std::fmt;
 
