@@ -84,14 +84,23 @@ pub struct InputError {
 
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}: {} ({}): {}",
-            self.path.display(),
-            self.element,
-            self.position,
-            self.reason
-        )
+        match self.position {
+            Position::Unknown => write!(
+                f,
+                "{}: {}: {}",
+                self.path.display(),
+                self.element,
+                self.reason
+            ),
+            p => write!(
+                f,
+                "{}: {} ({}): {}",
+                self.path.display(),
+                self.element,
+                p,
+                self.reason
+            ),
+        }
     }
 }
 

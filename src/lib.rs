@@ -37,6 +37,7 @@
 pub mod error;
 pub mod input;
 pub mod mesh;
+pub mod reeb;
 #[allow(unsafe_code)]
 pub mod storage;
 pub mod topology;

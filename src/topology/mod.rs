@@ -16,6 +16,7 @@
 //! - A duplicate face has the same three vertices as an earlier face (in any order).
 
 pub mod edges;
+pub mod surface;
 pub mod unionfind;
 
 use rayon::prelude::*;

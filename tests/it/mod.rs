@@ -4,4 +4,5 @@ mod cli;
 mod gen_shapes;
 mod manifest;
 mod ply_formats;
+mod reeb;
 mod util;

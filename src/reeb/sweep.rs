@@ -1,0 +1,584 @@
+//! The level-set sweep.
+//!
+//! Between two consecutive vertex heights the level set is a set of disjoint contours, each a
+//! cycle of crossed edges (an edge is crossed when one end is below the level and one above).
+//! The sweep keeps every contour as a doubly linked cyclic list of its crossed edges, in the
+//! order the contour passes through the triangles, and a contour label on each edge.
+//!
+//! Orientation makes the local update exact. Contours are oriented as boundaries of the
+//! sublevel set; then, around a vertex `v` whose neighbours are listed counter-clockwise, the
+//! contour just below `v` passes through the edges from `v` to its lower neighbours in
+//! counter-clockwise order, and the contour just above `v` through the edges to its upper
+//! neighbours in clockwise order. The lower neighbours form `k` runs in the link. With `k = 1`
+//! (a regular vertex) the run's edges are replaced by the upper run's. With `k >= 2` (a
+//! saddle), lower run `i` sits in its contour between two link edges `start_i` and `end_i`,
+//! and the upper run `i` (the one after lower run `i`) is spliced in from `start_{i+1}` to
+//! `end_i`. Whether that splits or merges contours is decided by the labels: runs in distinct
+//! contours merge (the smaller contours are relabelled), two runs of one contour split it (both
+//! halves are walked in step until the smaller closes, and only it is relabelled).
+//!
+//! Only the level set is held: memory follows the largest level set (a few times sqrt(n)
+//! edges on real meshes), plus one slot per half-edge for the edge-to-list map.
+
+use super::{NodeKind, ReebArc, ReebGraph, ReebNode};
+use crate::topology::surface::Surface;
+
+const NIL: u32 = u32::MAX;
+
+/// A crossed edge in a contour list.
+#[derive(Debug, Clone, Copy)]
+struct Item {
+    next: u32,
+    prev: u32,
+    contour: u32,
+    /// The edge's lower vertex.
+    lower: u32,
+    /// The edge's upper vertex.
+    upper: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Contour {
+    arc: u32,
+    size: u32,
+}
+
+/// What pass 2 collects: lifted paths of chosen arcs, and dual contours at chosen arcs' births.
+#[derive(Debug, Clone, Default)]
+pub struct Lifting {
+    /// Per arc: whether to build its path.
+    want_path: Vec<bool>,
+    /// Per arc: whether to capture its first contour (a dual loop).
+    want_dual: Vec<bool>,
+    /// Per arc: the path from the arc's lower node vertex to its upper node vertex.
+    pub paths: Vec<Vec<u32>>,
+    /// Per arc: the lower shadow of the contour just above its lower node (a closed walk).
+    pub duals: Vec<Vec<u32>>,
+    /// Per arc: the tracked crossed edge, whose lower vertex is the path's tip.
+    tracked: Vec<u32>,
+    /// Per list item: the arc that tracks it.
+    tracker_of: Vec<u32>,
+}
+
+impl Lifting {
+    /// Collect the paths of arcs with `want_path[a]` and the first contours of arcs with
+    /// `want_dual[a]`.
+    pub fn new(want_path: Vec<bool>, want_dual: Vec<bool>) -> Self {
+        let n = want_path.len();
+        Lifting {
+            want_path,
+            want_dual,
+            paths: vec![Vec::new(); n],
+            duals: vec![Vec::new(); n],
+            tracked: vec![NIL; n],
+            tracker_of: Vec::new(),
+        }
+    }
+    fn path_wanted(&self, arc: u32) -> bool {
+        self.want_path.get(arc as usize).copied().unwrap_or(false)
+    }
+}
+
+/// Figures about one sweep.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SweepStats {
+    /// The largest number of crossed edges held at once.
+    pub max_level_set: usize,
+    /// Saddles with more than two lower runs (monkey saddles), which need a walk.
+    pub multi_saddles: usize,
+}
+
+/// The sweep over one surface.
+pub struct Sweep<'a> {
+    s: &'a Surface,
+    rank: &'a [u32],
+    items: Vec<Item>,
+    free_items: Vec<u32>,
+    /// Per half-edge `v -> w` with `w` below `v`: the list item of edge `vw`.
+    item_of: Vec<u32>,
+    contours: Vec<Contour>,
+    free_contours: Vec<u32>,
+    live: usize,
+    graph: ReebGraph,
+    stats: SweepStats,
+    lifting: Option<Lifting>,
+}
+
+/// Runs the sweep over `surface` in the order `order` (with `rank` its inverse) and returns
+/// the Reeb graph, the figures, and what `lifting` asked for.
+///
+/// # Complexity
+/// O(n) list updates for regular vertices; a merge or split costs the size of the smaller
+/// contour involved, a multiple saddle the size of the contours it touches. Memory: the
+/// level set, plus 4 bytes per half-edge.
+pub fn run(
+    surface: &Surface,
+    order: &[u32],
+    rank: &[u32],
+    lifting: Option<Lifting>,
+) -> (ReebGraph, SweepStats, Option<Lifting>) {
+    let mut sweep = Sweep {
+        s: surface,
+        rank,
+        items: Vec::new(),
+        free_items: Vec::new(),
+        item_of: vec![NIL; surface.link.len()],
+        contours: Vec::new(),
+        free_contours: Vec::new(),
+        live: 0,
+        graph: ReebGraph::default(),
+        stats: SweepStats::default(),
+        lifting,
+    };
+    for &v in order {
+        sweep.step(v);
+    }
+    debug_assert_eq!(
+        sweep.live, 0,
+        "the level set above the highest vertex is empty"
+    );
+    (sweep.graph, sweep.stats, sweep.lifting)
+}
+
+/// A run of consecutive link slots `start..start + len` (cyclic) around a vertex.
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    start: usize,
+    len: usize,
+}
+
+impl<'a> Sweep<'a> {
+    fn alloc_item(&mut self, lower: u32, upper: u32) -> u32 {
+        let item = Item {
+            next: NIL,
+            prev: NIL,
+            contour: NIL,
+            lower,
+            upper,
+        };
+        self.live += 1;
+        self.stats.max_level_set = self.stats.max_level_set.max(self.live);
+        if let Some(i) = self.free_items.pop() {
+            self.items[i as usize] = item;
+            i
+        } else {
+            self.items.push(item);
+            if let Some(l) = &mut self.lifting {
+                l.tracker_of.push(NIL);
+            }
+            (self.items.len() - 1) as u32
+        }
+    }
+
+    fn free_item(&mut self, i: u32) {
+        self.live -= 1;
+        self.free_items.push(i);
+    }
+
+    fn alloc_contour(&mut self, arc: u32, size: u32) -> u32 {
+        let c = Contour { arc, size };
+        if let Some(i) = self.free_contours.pop() {
+            self.contours[i as usize] = c;
+            i
+        } else {
+            self.contours.push(c);
+            (self.contours.len() - 1) as u32
+        }
+    }
+
+    fn add_node(&mut self, vertex: u32, kind: NodeKind) -> u32 {
+        self.graph.nodes.push(ReebNode { vertex, kind });
+        (self.graph.nodes.len() - 1) as u32
+    }
+
+    fn open_arc(&mut self, lo: u32) -> u32 {
+        self.graph.arcs.push(ReebArc { lo, hi: NIL });
+        (self.graph.arcs.len() - 1) as u32
+    }
+
+    /// Creates the items of the upper star edges at slots `run` of `v`, in clockwise order,
+    /// linked to each other; returns (first, last) in contour order.
+    fn upper_items(&mut self, v: u32, run: Run, contour: u32) -> (u32, u32) {
+        let base = self.s.link_start[v as usize] as usize;
+        let d = self.s.neighbours(v).len();
+        let (mut first, mut last) = (NIL, NIL);
+        for j in (0..run.len).rev() {
+            let h = base + (run.start + j) % d;
+            let w = self.s.link[h];
+            let it = self.alloc_item(v, w);
+            self.items[it as usize].contour = contour;
+            // Stored at the half-edge w -> v, where w will look for its lower star.
+            self.item_of[self.s.twin[h] as usize] = it;
+            if last == NIL {
+                first = it;
+            } else {
+                self.items[last as usize].next = it;
+                self.items[it as usize].prev = last;
+            }
+            last = it;
+        }
+        (first, last)
+    }
+
+    fn link(&mut self, a: u32, b: u32) {
+        self.items[a as usize].next = b;
+        self.items[b as usize].prev = a;
+    }
+
+    /// The items of `v`'s lower star edges in run `run`, counter-clockwise.
+    fn lower_items(&self, v: u32, run: Run) -> Vec<u32> {
+        let base = self.s.link_start[v as usize] as usize;
+        let d = self.s.neighbours(v).len();
+        (0..run.len)
+            .map(|j| self.item_of[base + (run.start + j) % d])
+            .collect()
+    }
+
+    /// Relabels the cycle through `start` with `contour`; returns its length.
+    fn relabel_cycle(&mut self, start: u32, contour: u32) -> u32 {
+        let mut n = 0;
+        let mut it = start;
+        loop {
+            self.items[it as usize].contour = contour;
+            n += 1;
+            it = self.items[it as usize].next;
+            if it == start {
+                return n;
+            }
+        }
+    }
+
+    /// Lower shadow of the contour through `start`: the lower vertices of its edges in order,
+    /// consecutive repeats removed. Consecutive edges share a triangle, so their lower
+    /// vertices are equal or joined by an edge below the level: the result is a closed walk
+    /// next to the contour, homologous to it.
+    fn shadow(&self, start: u32) -> Vec<u32> {
+        let mut walk: Vec<u32> = Vec::new();
+        let mut it = start;
+        loop {
+            let w = self.items[it as usize].lower;
+            if walk.last() != Some(&w) {
+                walk.push(w);
+            }
+            it = self.items[it as usize].next;
+            if it == start {
+                break;
+            }
+        }
+        while walk.len() > 1 && walk.first() == walk.last() {
+            walk.pop();
+        }
+        walk
+    }
+
+    /// The orientation argument of the module docs, checked: a lower run's edges are
+    /// consecutive in their contour, entered from the link edge at the run's first vertex and
+    /// left by the link edge at its last.
+    fn debug_check_run(&self, v: u32, run: Run, start: u32, end: u32) {
+        if cfg!(debug_assertions) {
+            let items = self.lower_items(v, run);
+            for w in items.windows(2) {
+                debug_assert_eq!(
+                    self.items[w[0] as usize].next, w[1],
+                    "star edges are consecutive"
+                );
+            }
+            let base = self.s.link_start[v as usize] as usize;
+            let d = self.s.neighbours(v).len();
+            let first = self.s.link[base + run.start];
+            let last = self.s.link[base + (run.start + run.len - 1) % d];
+            let (s, e) = (self.items[start as usize], self.items[end as usize]);
+            debug_assert!(
+                s.lower == first && s.upper != v,
+                "run entered by its link edge"
+            );
+            debug_assert!(e.lower == last && e.upper != v, "run left by its link edge");
+        }
+    }
+
+    fn step(&mut self, v: u32) {
+        let nb = self.s.neighbours(v);
+        let d = nb.len();
+        let rv = self.rank[v as usize];
+        let lower: Vec<bool> = nb.iter().map(|&w| self.rank[w as usize] < rv).collect();
+        let nlow = lower.iter().filter(|&&b| b).count();
+        if nlow == 0 {
+            return self.minimum(v, d);
+        }
+        if nlow == d {
+            return self.maximum(v, d);
+        }
+        // Runs, starting at a lower slot whose predecessor is upper.
+        let s0 = (0..d)
+            .find(|&j| lower[j] && !lower[(j + d - 1) % d])
+            .expect("mixed link");
+        let mut lows: Vec<Run> = Vec::new();
+        let mut ups: Vec<Run> = Vec::new();
+        let mut j = 0;
+        while j < d {
+            let is_low = lower[(s0 + j) % d];
+            let start = j;
+            while j < d && lower[(s0 + j) % d] == is_low {
+                j += 1;
+            }
+            let run = Run {
+                start: (s0 + start) % d,
+                len: j - start,
+            };
+            if is_low {
+                lows.push(run);
+            } else {
+                ups.push(run);
+            }
+        }
+        debug_assert_eq!(lows.len(), ups.len());
+        if lows.len() == 1 {
+            self.regular(v, lows[0], ups[0]);
+        } else {
+            self.saddle(v, &lows, &ups);
+        }
+    }
+
+    fn minimum(&mut self, v: u32, d: usize) {
+        let node = self.add_node(v, NodeKind::Minimum);
+        let arc = self.open_arc(node);
+        let c = self.alloc_contour(arc, d as u32);
+        let (first, last) = self.upper_items(v, Run { start: 0, len: d }, c);
+        self.link(last, first);
+        self.start_arc(v, arc, first);
+    }
+
+    fn maximum(&mut self, v: u32, d: usize) {
+        let node = self.add_node(v, NodeKind::Maximum);
+        let items = self.lower_items(v, Run { start: 0, len: d });
+        let c = self.items[items[0] as usize].contour;
+        debug_assert_eq!(
+            self.contours[c as usize].size as usize, d,
+            "a maximum's contour is its star"
+        );
+        let arc = self.contours[c as usize].arc;
+        self.end_arc(v, arc, items[0]);
+        self.graph.arcs[arc as usize].hi = node;
+        for it in items {
+            self.free_item(it);
+        }
+        self.free_contours.push(c);
+    }
+
+    fn regular(&mut self, v: u32, low: Run, up: Run) {
+        let items = self.lower_items(v, low);
+        let first = items[0];
+        let last = *items.last().unwrap();
+        let start = self.items[first as usize].prev;
+        let end = self.items[last as usize].next;
+        let c = self.items[first as usize].contour;
+        self.debug_check_run(v, low, start, end);
+        // The tracked edge of a lifted path may be consumed here: the path steps up to v.
+        let mut advanced = NIL;
+        if let Some(l) = &mut self.lifting {
+            for &it in &items {
+                let a = l.tracker_of[it as usize];
+                if a != NIL {
+                    l.tracker_of[it as usize] = NIL;
+                    l.paths[a as usize].push(v);
+                    advanced = a;
+                }
+            }
+        }
+        for &it in &items {
+            self.free_item(it);
+        }
+        let (ufirst, ulast) = self.upper_items(v, up, c);
+        self.link(start, ufirst);
+        self.link(ulast, end);
+        let size = &mut self.contours[c as usize].size;
+        *size = *size + up.len as u32 - low.len as u32;
+        if advanced != NIL {
+            let l = self.lifting.as_mut().unwrap();
+            l.tracked[advanced as usize] = ufirst;
+            l.tracker_of[ufirst as usize] = advanced;
+        }
+    }
+
+    fn saddle(&mut self, v: u32, lows: &[Run], ups: &[Run]) {
+        let k = lows.len();
+        if k > 2 {
+            self.stats.multi_saddles += 1;
+        }
+        let node = self.add_node(v, NodeKind::Saddle);
+        let runs: Vec<Vec<u32>> = lows.iter().map(|&r| self.lower_items(v, r)).collect();
+        let starts: Vec<u32> = runs
+            .iter()
+            .map(|r| self.items[r[0] as usize].prev)
+            .collect();
+        let ends: Vec<u32> = runs
+            .iter()
+            .map(|r| self.items[*r.last().unwrap() as usize].next)
+            .collect();
+        let old: Vec<u32> = runs
+            .iter()
+            .map(|r| self.items[r[0] as usize].contour)
+            .collect();
+        for i in 0..k {
+            self.debug_check_run(v, lows[i], starts[i], ends[i]);
+        }
+        let mut distinct: Vec<u32> = old.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        // Arcs of the contours below end here (paths are completed before the surgery).
+        for &c in &distinct {
+            let arc = self.contours[c as usize].arc;
+            let i = old.iter().position(|&o| o == c).unwrap();
+            self.end_arc(v, arc, runs[i][0]);
+            self.graph.arcs[arc as usize].hi = node;
+        }
+        let removed: u32 = lows.iter().map(|r| r.len as u32).sum();
+        let added: u32 = ups.iter().map(|r| r.len as u32).sum();
+        let total: u32 = distinct
+            .iter()
+            .map(|&c| self.contours[c as usize].size)
+            .sum();
+        for run in &runs {
+            for &it in run {
+                self.free_item(it);
+            }
+        }
+        // Merge when every run is in its own contour: the largest keeps its label.
+        let merge = distinct.len() == k;
+        let keep = if merge {
+            *distinct
+                .iter()
+                .max_by_key(|&&c| (self.contours[c as usize].size, std::cmp::Reverse(c)))
+                .unwrap()
+        } else if k == 2 {
+            old[0]
+        } else {
+            NIL
+        };
+        // Upper run i goes from start_{i+1} to end_i.
+        let mut pieces = Vec::with_capacity(k);
+        for i in 0..k {
+            let (f, l) = self.upper_items(v, ups[i], keep);
+            self.link(starts[(i + 1) % k], f);
+            self.link(l, ends[i]);
+            pieces.push(f);
+        }
+        // The new contours, each with an item of it (an upper star edge of v).
+        let mut new: Vec<(u32, u32)> = Vec::new();
+        if merge {
+            for i in 0..k {
+                if old[i] != keep {
+                    // The rest of contour old[i] runs from end_i to start_i.
+                    let mut it = ends[i];
+                    loop {
+                        self.items[it as usize].contour = keep;
+                        if it == starts[i] {
+                            break;
+                        }
+                        it = self.items[it as usize].next;
+                    }
+                    self.free_contours.push(old[i]);
+                }
+            }
+            self.contours[keep as usize].size = total - removed + added;
+            new.push((keep, pieces[0]));
+        } else if k == 2 {
+            // One contour, two runs: it splits. Walk both halves in step; relabel the smaller.
+            let (mut a, mut b) = (pieces[0], pieces[1]);
+            let mut n = 1u32;
+            let smaller = loop {
+                a = self.items[a as usize].next;
+                b = self.items[b as usize].next;
+                if a == pieces[0] {
+                    break 0;
+                }
+                if b == pieces[1] {
+                    break 1;
+                }
+                n += 1;
+            };
+            let fresh = self.alloc_contour(NIL, n);
+            self.relabel_cycle(pieces[smaller], fresh);
+            let other = pieces[1 - smaller];
+            if self.items[other as usize].contour == fresh {
+                // Both pieces in one cycle: no split after all (cannot happen on an
+                // orientable surface; kept so that a bad input cannot corrupt the labels).
+                self.free_contours.push(keep);
+                new.push((fresh, pieces[smaller]));
+            } else {
+                self.contours[keep as usize].size = total - removed + added - n;
+                new.push((fresh, pieces[smaller]));
+                new.push((keep, other));
+            }
+        } else {
+            // A multiple saddle whose runs share contours: walk every new cycle.
+            for &c in &distinct {
+                self.free_contours.push(c);
+            }
+            for &p in &pieces {
+                if self.items[p as usize].contour != NIL {
+                    continue;
+                }
+                let c = self.alloc_contour(NIL, 0);
+                let n = self.relabel_cycle(p, c);
+                self.contours[c as usize].size = n;
+                new.push((c, p));
+            }
+        }
+        for (c, item) in new {
+            let arc = self.open_arc(node);
+            self.contours[c as usize].arc = arc;
+            self.start_arc(v, arc, item);
+        }
+    }
+
+    /// Arc `arc` ends at critical vertex `v`; `star_item` is an edge of `v` in its contour.
+    /// Completes the arc's lifted path to `v`: if the tracked edge runs into `v` the path just
+    /// steps up; otherwise it follows the contour's lower shadow to `v`'s star first.
+    fn end_arc(&mut self, v: u32, arc: u32, _star_item: u32) {
+        let Some(l) = self.lifting.as_ref() else {
+            return;
+        };
+        if !l.path_wanted(arc) {
+            return;
+        }
+        let t = l.tracked[arc as usize];
+        let mut tail: Vec<u32> = Vec::new();
+        let mut it = t;
+        while self.items[it as usize].upper != v {
+            it = self.items[it as usize].next;
+            tail.push(self.items[it as usize].lower);
+        }
+        let l = self.lifting.as_mut().unwrap();
+        l.tracker_of[t as usize] = NIL;
+        l.tracked[arc as usize] = NIL;
+        let path = &mut l.paths[arc as usize];
+        for w in tail {
+            if path.last() != Some(&w) {
+                path.push(w);
+            }
+        }
+        path.push(v);
+    }
+
+    /// Arc `arc` starts at `v` with a contour through `item` (an upper star edge of `v`).
+    fn start_arc(&mut self, v: u32, arc: u32, item: u32) {
+        let dual = match &self.lifting {
+            Some(l) if l.want_dual.get(arc as usize).copied().unwrap_or(false) => {
+                Some(self.shadow(item))
+            }
+            _ => None,
+        };
+        let Some(l) = self.lifting.as_mut() else {
+            return;
+        };
+        if let Some(d) = dual {
+            l.duals[arc as usize] = d;
+        }
+        if l.path_wanted(arc) {
+            l.paths[arc as usize] = vec![v];
+            l.tracked[arc as usize] = item;
+            l.tracker_of[item as usize] = arc;
+        }
+    }
+}
