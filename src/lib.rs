@@ -36,6 +36,7 @@
 
 pub mod error;
 pub mod input;
+pub mod loops;
 pub mod mesh;
 pub mod reeb;
 #[allow(unsafe_code)]

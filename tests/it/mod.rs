@@ -2,6 +2,7 @@
 
 mod cli;
 mod gen_shapes;
+mod lift;
 mod manifest;
 mod ply_formats;
 mod reeb;

@@ -1,0 +1,182 @@
+//! Steps 2 and 3: a cycle basis of the Reeb graph, and its loops on the surface.
+//!
+//! Step 2 weighs each Reeb arc by the height of its lower node and takes a maximum-weight
+//! spanning tree; each of the g arcs left out closes a canonical cycle whose lowest node is the
+//! arc's lower node, an up-fork saddle `p_i`. Step 3 lifts each cycle to a closed walk on the
+//! mesh (`gamma_i`, through the lifted paths of its arcs) and takes its dual: the contour just
+//! above `p_i` on the left-out arc, as the closed walk beside it (`gamma_bar_i`). Together the
+//! 2g loops are a basis of H1(M) (property L0 of the paper).
+//!
+//! A second sweep collects the paths and contours, since only after the first one is it known
+//! which arcs and saddles they belong to.
+
+pub mod walk;
+
+use crate::reeb::sweep::{self, Lifting, SweepStats};
+use crate::reeb::ReebGraph;
+use crate::topology::surface::Surface;
+use crate::topology::unionfind::UnionFind;
+
+/// One canonical cycle of the Reeb graph: the left-out arc and the tree path that closes it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ReebCycle {
+    /// The arc outside the spanning tree.
+    pub arc: u32,
+    /// The cycle's arcs in order, starting with `arc` traversed upwards; `true` means the
+    /// arc is traversed from its lower to its upper node.
+    pub arcs: Vec<(u32, bool)>,
+}
+
+/// Step 2: the g canonical cycles of a maximum-weight spanning tree, with arc weights the
+/// rank of the lower node's vertex. Sorted by the rank of their lowest vertex.
+///
+/// # Complexity
+/// O(A log A) for the arcs, plus the total length of the cycles.
+pub fn cycle_basis(graph: &ReebGraph, rank: &[u32]) -> Vec<ReebCycle> {
+    let weight = |a: u32| rank[graph.nodes[graph.arcs[a as usize].lo as usize].vertex as usize];
+    let mut arcs: Vec<u32> = (0..graph.arcs.len() as u32).collect();
+    // Heaviest first; ties by arc id so that the tree does not depend on anything else.
+    arcs.sort_unstable_by_key(|&a| (std::cmp::Reverse(weight(a)), a));
+    let mut sets = UnionFind::new(graph.nodes.len());
+    let mut in_tree = vec![false; graph.arcs.len()];
+    let mut left_out = Vec::new();
+    for a in arcs {
+        let arc = graph.arcs[a as usize];
+        if sets.union(arc.lo, arc.hi) {
+            in_tree[a as usize] = true;
+        } else {
+            left_out.push(a);
+        }
+    }
+    // Root the tree (BFS from node 0) to find tree paths.
+    let n = graph.nodes.len();
+    let mut adjacency: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for (a, arc) in graph.arcs.iter().enumerate() {
+        if in_tree[a] {
+            adjacency[arc.lo as usize].push(a as u32);
+            adjacency[arc.hi as usize].push(a as u32);
+        }
+    }
+    let mut parent_arc = vec![u32::MAX; n];
+    let mut depth = vec![u32::MAX; n];
+    let mut queue = std::collections::VecDeque::new();
+    for root in 0..n {
+        if depth[root] != u32::MAX {
+            continue;
+        }
+        depth[root] = 0;
+        queue.push_back(root as u32);
+        while let Some(x) = queue.pop_front() {
+            for &a in &adjacency[x as usize] {
+                let arc = graph.arcs[a as usize];
+                let y = if arc.lo == x { arc.hi } else { arc.lo };
+                if depth[y as usize] == u32::MAX {
+                    depth[y as usize] = depth[x as usize] + 1;
+                    parent_arc[y as usize] = a;
+                    queue.push_back(y);
+                }
+            }
+        }
+    }
+    let other = |a: u32, x: u32| {
+        let arc = graph.arcs[a as usize];
+        if arc.lo == x {
+            arc.hi
+        } else {
+            arc.lo
+        }
+    };
+    let mut cycles: Vec<ReebCycle> = left_out
+        .into_iter()
+        .map(|e| {
+            let arc = graph.arcs[e as usize];
+            // Tree path from hi back down to lo: climb from both ends to the common ancestor.
+            let (mut x, mut y) = (arc.hi, arc.lo);
+            let mut from_x: Vec<(u32, bool)> = Vec::new();
+            let mut from_y: Vec<(u32, bool)> = Vec::new();
+            while x != y {
+                if depth[x as usize] >= depth[y as usize] {
+                    let a = parent_arc[x as usize];
+                    from_x.push((a, graph.arcs[a as usize].lo == x));
+                    x = other(a, x);
+                } else {
+                    let a = parent_arc[y as usize];
+                    // Traversed later in the opposite direction (towards y).
+                    from_y.push((a, graph.arcs[a as usize].lo != y));
+                    y = other(a, y);
+                }
+            }
+            let mut arcs = vec![(e, true)];
+            arcs.extend(from_x);
+            arcs.extend(from_y.into_iter().rev());
+            ReebCycle { arc: e, arcs }
+        })
+        .collect();
+    cycles.sort_by_key(|c| (weight(c.arc), c.arc));
+    cycles
+}
+
+/// The loops of Step 3 for one surface.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InitialLoops {
+    /// The lowest vertex `p_i` of each cycle (an up-fork saddle), in increasing height.
+    pub saddles: Vec<u32>,
+    /// The lifted loops `gamma_i`, closed walks of local vertex ids.
+    pub lifted: Vec<Vec<u32>>,
+    /// The dual loops `gamma_bar_i`, closed walks beside the contour just above `p_i`.
+    pub dual: Vec<Vec<u32>>,
+    /// Figures of the second sweep.
+    pub stats: SweepStats,
+}
+
+/// Step 3: lifts `cycles` to the surface and finds their dual contours, by a second sweep.
+pub fn lift(
+    surface: &Surface,
+    graph: &ReebGraph,
+    order: &[u32],
+    rank: &[u32],
+    cycles: &[ReebCycle],
+) -> InitialLoops {
+    let mut want_path = vec![false; graph.arcs.len()];
+    let mut want_dual = vec![false; graph.arcs.len()];
+    for c in cycles {
+        want_dual[c.arc as usize] = true;
+        for &(a, _) in &c.arcs {
+            want_path[a as usize] = true;
+        }
+    }
+    let (_, stats, lifting) = sweep::run(
+        surface,
+        order,
+        rank,
+        Some(Lifting::new(want_path, want_dual)),
+    );
+    let lifting = lifting.expect("the sweep returns what it was given");
+    let mut lifted = Vec::with_capacity(cycles.len());
+    let mut dual = Vec::with_capacity(cycles.len());
+    let mut saddles = Vec::with_capacity(cycles.len());
+    for c in cycles {
+        let mut w: Vec<u32> = Vec::new();
+        for &(a, up) in &c.arcs {
+            let path = &lifting.paths[a as usize];
+            let mut piece: Vec<u32> = path.clone();
+            if !up {
+                piece.reverse();
+            }
+            for v in piece {
+                if w.last() != Some(&v) {
+                    w.push(v);
+                }
+            }
+        }
+        lifted.push(walk::reduce(w));
+        dual.push(walk::reduce(lifting.duals[c.arc as usize].clone()));
+        saddles.push(graph.nodes[graph.arcs[c.arc as usize].lo as usize].vertex);
+    }
+    InitialLoops {
+        saddles,
+        lifted,
+        dual,
+        stats,
+    }
+}
