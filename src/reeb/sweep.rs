@@ -300,6 +300,27 @@ impl<'a> Sweep<'a> {
         let nb = self.s.neighbours(v);
         let d = nb.len();
         let rv = self.rank[v as usize];
+        if d <= 64 {
+            // The common case without allocation: the lower link as a bit mask; a regular
+            // vertex has one run, i.e. one lower slot whose predecessor is upper.
+            let mut mask = 0u64;
+            for (j, &w) in nb.iter().enumerate() {
+                mask |= ((self.rank[w as usize] < rv) as u64) << j;
+            }
+            let full = if d == 64 { u64::MAX } else { (1u64 << d) - 1 };
+            let prev = ((mask << 1) | (mask >> (d - 1))) & full;
+            let run_starts = mask & !prev;
+            if mask != 0 && mask != full && run_starts.count_ones() == 1 {
+                let start = run_starts.trailing_zeros() as usize;
+                let len = mask.count_ones() as usize;
+                let low = Run { start, len };
+                let up = Run {
+                    start: (start + len) % d,
+                    len: d - len,
+                };
+                return self.regular(v, low, up);
+            }
+        }
         let lower: Vec<bool> = nb.iter().map(|&w| self.rank[w as usize] < rv).collect();
         let nlow = lower.iter().filter(|&&b| b).count();
         if nlow == 0 {
@@ -366,17 +387,20 @@ impl<'a> Sweep<'a> {
     }
 
     fn regular(&mut self, v: u32, low: Run, up: Run) {
-        let items = self.lower_items(v, low);
-        let first = items[0];
-        let last = *items.last().unwrap();
+        let base = self.s.link_start[v as usize] as usize;
+        let d = self.s.neighbours(v).len();
+        let item_at = |j: usize| self.item_of[base + (low.start + j) % d];
+        let first = item_at(0);
+        let last = item_at(low.len - 1);
         let start = self.items[first as usize].prev;
         let end = self.items[last as usize].next;
         let c = self.items[first as usize].contour;
         self.debug_check_run(v, low, start, end);
         // The tracked edge of a lifted path may be consumed here: the path steps up to v.
         let mut advanced = NIL;
-        if let Some(l) = &mut self.lifting {
-            for &it in &items {
+        for j in 0..low.len {
+            let it = self.item_of[base + (low.start + j) % d];
+            if let Some(l) = &mut self.lifting {
                 let a = l.tracker_of[it as usize];
                 if a != NIL {
                     l.tracker_of[it as usize] = NIL;
@@ -384,8 +408,6 @@ impl<'a> Sweep<'a> {
                     advanced = a;
                 }
             }
-        }
-        for &it in &items {
             self.free_item(it);
         }
         let (ufirst, ulast) = self.upper_items(v, up, c);
