@@ -44,7 +44,9 @@
 pub mod annotation;
 pub mod error;
 pub mod input;
+pub mod loops;
 pub mod mesh;
+pub mod reeb;
 #[allow(unsafe_code)]
 pub mod storage;
 pub mod topology;

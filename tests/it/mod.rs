@@ -2,7 +2,9 @@
 
 mod cli;
 mod gen_shapes;
+mod lift;
 mod manifest;
 mod ply_formats;
+mod reeb;
 mod util;
 mod verify;
