@@ -410,23 +410,29 @@ impl Annotation {
         self.leftover
             .iter()
             .map(|&e| {
-                let [mut a, mut b] = self.edges[e as usize];
-                let (mut up, mut down) = (vec![a], vec![b]);
-                while a != b {
-                    if self.depth[a as usize] >= self.depth[b as usize] {
-                        a = self.parent[a as usize];
-                        up.push(a);
-                    } else {
-                        b = self.parent[b as usize];
-                        down.push(b);
-                    }
-                }
-                // `up` and `down` both end at the common ancestor.
-                down.pop();
-                up.extend(down.into_iter().rev());
-                up
+                let [a, b] = self.edges[e as usize];
+                self.tree_path(a, b)
             })
             .collect()
+    }
+
+    /// The path in T from `u` to `v` (both included), through their lowest common
+    /// ancestor; `u` and `v` must be in the same component.
+    fn tree_path(&self, mut u: u32, mut v: u32) -> Vec<u32> {
+        let (mut up, mut down) = (vec![u], vec![v]);
+        while u != v {
+            if self.depth[u as usize] >= self.depth[v as usize] {
+                u = self.parent[u as usize];
+                up.push(u);
+            } else {
+                v = self.parent[v as usize];
+                down.push(v);
+            }
+        }
+        // `up` and `down` both end at the common ancestor.
+        down.pop();
+        up.extend(down.into_iter().rev());
+        up
     }
 
     /// The two faces of edge `e`, the smaller first.
@@ -550,7 +556,7 @@ mod tests {
         // Classes add: b_0 + b_1 walked as one closed walk through a tree path.
         if basis.len() >= 2 {
             let (b0, b1) = (&basis[0], &basis[1]);
-            let path = tree_path(&a, b0[0], b1[0]);
+            let path = a.tree_path(b0[0], b1[0]);
             let mut walk = b0.clone();
             walk.push(b0[0]);
             walk.extend(&path[1..]);
@@ -571,23 +577,6 @@ mod tests {
             w.pop();
         }
         w
-    }
-
-    /// The tree path from `u` to `v` (inclusive), through their common ancestor.
-    fn tree_path(a: &Annotation, mut u: u32, mut v: u32) -> Vec<u32> {
-        let (mut up, mut down) = (vec![u], vec![v]);
-        while u != v {
-            if a.depth[u as usize] >= a.depth[v as usize] {
-                u = a.parent[u as usize];
-                up.push(u);
-            } else {
-                v = a.parent[v as usize];
-                down.push(v);
-            }
-        }
-        down.pop();
-        up.extend(down.into_iter().rev());
-        up
     }
 
     #[test]

@@ -285,23 +285,10 @@ mod tests {
     use super::*;
     use hantun_gen::{check, GridParams, Shape, TorusParams};
 
-    fn surface_of(s: &Shape) -> Surface {
-        let ids: Vec<u32> = (0..s.positions.len() as u32).collect();
-        Surface::new(
-            &s.positions,
-            ids.clone(),
-            s.faces.iter().copied(),
-            &ids,
-            0,
-            false,
-        )
-        .unwrap()
-    }
-
     /// Every push-off of every basis cycle, and of some walks that turn back on themselves,
     /// stays off the surface and on its side, by the generator's own predicates.
     fn check_shape(name: &str, s: &Shape) {
-        let surf = surface_of(s);
+        let surf = super::super::surface::of_shape(s);
         let grid = TriangleGrid::new(&surf.positions, &surf.triangles);
         let mut walks = surf.ann.basis_cycles();
         let b = walks[0].clone();

@@ -342,23 +342,24 @@ fn orient(tris: &mut [[u32; 3]], ann: &Annotation) -> Result<(), ()> {
     Ok(())
 }
 
+/// The surface of a generated closed shape (one component, all vertices used).
+#[cfg(test)]
+pub(super) fn of_shape(s: &hantun_gen::Shape) -> Surface {
+    let ids: Vec<u32> = (0..s.positions.len() as u32).collect();
+    Surface::new(
+        &s.positions,
+        ids.clone(),
+        s.faces.iter().copied(),
+        &ids,
+        0,
+        false,
+    )
+    .unwrap()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn surface_of(s: &hantun_gen::Shape) -> Surface {
-        let n = s.positions.len() as u32;
-        let ids: Vec<u32> = (0..n).collect();
-        Surface::new(
-            &s.positions,
-            ids.clone(),
-            s.faces.iter().copied(),
-            &ids,
-            0,
-            false,
-        )
-        .unwrap()
-    }
 
     #[test]
     fn orientation_is_outward_even_when_given_inward_and_mixed() {
@@ -367,7 +368,7 @@ mod tests {
             nv: 6,
             ..Default::default()
         });
-        let good = surface_of(&s);
+        let good = of_shape(&s);
         assert_eq!(
             good.triangles, s.faces,
             "the generator's faces point outward"
@@ -377,7 +378,7 @@ mod tests {
                 t.swap(0, 1);
             }
         }
-        let fixed = surface_of(&s);
+        let fixed = of_shape(&s);
         for (a, b) in fixed.triangles.iter().zip(&good.triangles) {
             let mut r = *a;
             while r[0] != b[0] {
@@ -440,7 +441,7 @@ mod tests {
             nv: 6,
             ..Default::default()
         });
-        let surf = surface_of(&s);
+        let surf = of_shape(&s);
         let face_has = |f: u32, v: u32| surf.triangles[f as usize].contains(&v);
         for walk in [
             (0..6).collect::<Vec<u32>>(),
