@@ -283,12 +283,13 @@ fn segment_ok(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::verify::surface::of_shape;
     use hantun_gen::{check, GridParams, Shape, TorusParams};
 
     /// Every push-off of every basis cycle, and of some walks that turn back on themselves,
     /// stays off the surface and on its side, by the generator's own predicates.
     fn check_shape(name: &str, s: &Shape) {
-        let surf = super::super::surface::of_shape(s);
+        let surf = of_shape(s);
         let grid = TriangleGrid::new(&surf.positions, &surf.triangles);
         let mut walks = surf.ann.basis_cycles();
         let b = walks[0].clone();
