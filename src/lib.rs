@@ -36,6 +36,7 @@
 
 pub mod error;
 pub mod input;
+pub mod linking;
 pub mod mesh;
 #[allow(unsafe_code)]
 pub mod storage;
