@@ -11,10 +11,12 @@
 //!
 //! 1. [`input`]: read PLY (ASCII and binary) and OFF, from a memory map.
 //! 2. [`topology`]: edges, components, boundary, manifoldness, orientation, genus.
+//! 3. [`linking`]: linking numbers of loops with pushed-off copies (handle or tunnel?), and
+//!    linear algebra over Z2.
 //!
-//! The Reeb graph sweep, the loops and their linking numbers, tightening, out-of-core
-//! storage and the loop outputs are the next stages; [`storage`] already holds the memory
-//! map through which every file is read.
+//! The Reeb graph sweep, the loops, tightening, out-of-core storage and the loop outputs are
+//! the next stages; [`storage`] already holds the memory map through which every file is
+//! read.
 //!
 //! ## Memory maps
 //! Input files are mapped read-only. A file must not be modified or truncated while hantun

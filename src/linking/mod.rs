@@ -1,8 +1,521 @@
 //! Linking numbers of loops on the surface with pushed-off copies of each other, over Z2.
 //!
-//! This first part is the linear algebra over Z2 ([`z2`]) that every use of the linking
-//! forms needs.
+//! Step 5 of the method (the paper's Section 3) decides which combinations of candidate
+//! loops are handles and which are tunnels from linking numbers: a loop `a` on the surface
+//! `M` is a handle (or null) iff `Lk(a, b+) = 0` for every loop `b` of a basis of `H1(M)`,
+//! where `b+` is `b` pushed slightly into the exterior `O`, and a tunnel (or null) iff
+//! `Lk(a, b-) = 0` with `b-` pushed into the interior `I`. This module computes, for `m`
+//! closed walks `c_0..c_{m-1}` on a closed oriented surface, the three `m x m` forms of
+//! [`LinkingForms`]: `Lk(c_i, c_j+)`, `Lk(c_i, c_j-)` and the intersection numbers
+//! `c_i . c_j`, all mod 2. The handle combinations are then the left kernel of `plus`
+//! ([`z2::left_kernel`]), the tunnel combinations that of `minus`.
+//!
+//! # Method
+//! 1. **Push-offs.** Each walk, with its backtracks cancelled, gets a left push-off on the
+//!    surface: a closed polyline through the midpoints of the edges that the walk's left side
+//!    crosses while turning around each of its vertices (the fan of faces between the
+//!    incoming and the outgoing edge). Consecutive midpoints share a face, so each segment
+//!    lies in one face. Moving every midpoint by `+eps` along the outer bisector of its
+//!    edge's two faces gives `c+`, a curve inside the thin prisms above the faces, in `O`;
+//!    `-eps` gives `c-` in `I`. Then `Lk(c_i, c_j+) = Lk(c_i-, c_j+)` (see
+//!    `../shared/notes/algorithm.md`: linking numbers depend only on homology classes), and
+//!    `c_i-` and `c_j+` are disjoint, on opposite sides of `M`, even for `i = j`.
+//!    `eps` is `1e-4` of the smaller least altitude of the edge's two faces (see below).
+//! 2. **Crossings.** `Lk(c_i-, c_j+)` is the signed count of crossings in a projection along
+//!    a fixed generic direction where `c_i-` passes over `c_j+`, and also where `c_j+`
+//!    passes over `c_i-`: both are computed and must agree. The plane predicates are exact
+//!    (integer coordinates, simulation of simplicity); only the depth comparison at a
+//!    crossing is floating point. All segments of all curves share one grid, so all `m^2`
+//!    pairs cost one pass.
+//! 3. **Intersections.** `c_i . c_j` is combinatorial: the left push-off of `c_j` meets the
+//!    mesh's edges only at the midpoints of the edges it crosses, so it is the signed number
+//!    of times `c_i` runs along those edges.
+//! 4. **Checks.** For every pair, `Lk(c_i, c_j+) - Lk(c_i, c_j-) = c_j . c_i` (integers, the
+//!    identity `Lk(a, b+) + Lk(a, b-) = a . b` of the notes before reduction mod 2), and the
+//!    two crossing counts agree. A pair that fails is computed again along the other fixed
+//!    directions, then with `eps` 64 times smaller; a pair that still fails is an
+//!    [`Error::Internal`] naming it. The forms are checked again mod 2 (`plus + minus =
+//!    intersection`, `plus = minus^T`, `intersection` symmetric with zero diagonal) before
+//!    they are returned: a wrong answer is never returned.
+//!
+//! # Choice of eps
+//! The push must stay on its side of the surface: inside the prisms over the faces, far from
+//! every other part of the surface. Relative to the faces at hand (`1e-4` of their least
+//! altitude, so slivers get proportionally smaller pushes) it is scale-free and far below any
+//! feature of a reasonable mesh. It must also stay far above the rounding of the
+//! coordinates: crossings whose two depths differ by less than `1e-12` of the extent of the
+//! pushed curves are too close to call, so triangles with altitudes below about `1e-7` of
+//! that extent (pushes below `1e-11`) can make pairs fail in every pass (an error, not a
+//! wrong answer). A part of the solid thinner than `eps` (or two sheets closer than that)
+//! can be crossed by a push; the identity check catches it, and the passes with a smaller
+//! `eps` usually repair it, as they repair the rare crossing whose depths were misjudged
+//! (segments almost along the direction of view).
+//!
+//! # Requirements on the input
+//! - One closed, connected, orientable 2-manifold, consistently oriented with outward
+//!   normals (counterclockwise seen from outside), without triangles of zero area at the
+//!   walks. Only the triangles around the walks' vertices are examined; a violation met there
+//!   is an error, one elsewhere goes unnoticed. With several components, `I` and `O` would be
+//!   those of the union, not of one component.
+//! - Each walk is a closed sequence of vertices, consecutive ones (and the last and the
+//!   first) joined by mesh edges. Walks may repeat vertices and edges, contain backtracks
+//!   `x -> y -> x` (cancelled first) and repeat a vertex consecutively (ignored); a walk that
+//!   cancels to nothing is the zero class. The orientation of a walk matters only for the
+//!   integer values of [`LinkingNumbers`].
 
+mod crossings;
+mod surface;
 pub mod z2;
 
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+pub use crossings::GridStats;
+use surface::{Corners, Crossing, V3};
 pub use z2::{BitMatrix, BitVec};
+
+/// The three linking forms of `m` cycles `c_0..c_{m-1}`, as `m x m` matrices over Z2.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LinkingForms {
+    /// `plus[i][j] = Lk(c_i, c_j pushed into the exterior O) mod 2`
+    pub plus: BitMatrix,
+    /// `minus[i][j] = Lk(c_i, c_j pushed into the interior I) mod 2`
+    pub minus: BitMatrix,
+    /// `intersection[i][j]` = algebraic intersection number `c_i . c_j` on M mod 2
+    /// (combinatorial)
+    pub intersection: BitMatrix,
+}
+
+/// The integer linking and intersection numbers behind [`LinkingForms`], with the
+/// orientations of the walks as given.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LinkingNumbers {
+    /// The number of cycles `m`.
+    pub count: usize,
+    /// Row-major `m x m`: `lk[i * m + j] = Lk(c_i, c_j+) = Lk(c_i-, c_j+)`, with the sign
+    /// convention of Gauss's linking integral.
+    pub lk: Vec<i64>,
+    /// Row-major `m x m`: the algebraic intersection number `c_i . c_j` on the surface, each
+    /// crossing counted `+1` when (tangent of `c_i`, tangent of `c_j`, outward normal) is a
+    /// right-handed frame. Antisymmetric, and `lk(i, j) - lk(j, i) = intersection(j, i)`.
+    pub intersection: Vec<i64>,
+    /// Work counts.
+    pub stats: LinkingStats,
+    /// `Lk(c_i-, c_j+)` counted at the crossings where `c_j+` is the upper curve (the
+    /// second count behind `minus`).
+    under: Vec<i64>,
+}
+
+/// Work counts of a [`linking_numbers`] call.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LinkingStats {
+    /// The number of cycles.
+    pub cycles: u64,
+    /// Edges of the walks after cancelling backtracks.
+    pub walk_edges: u64,
+    /// Points of each family of pushed curves (edges crossed by the left push-offs).
+    pub pushed_points: u64,
+    /// Projection passes run: 1, plus one per retry.
+    pub passes: u64,
+    /// Pairs of cycles computed again after a failed check (summed over the retries).
+    pub retried_pairs: u64,
+    /// The grid work of the first pass.
+    pub grid: GridStats,
+}
+
+impl LinkingNumbers {
+    /// `Lk(c_i, c_j+)`.
+    pub fn lk(&self, i: usize, j: usize) -> i64 {
+        self.lk[i * self.count + j]
+    }
+
+    /// The intersection number `c_i . c_j`.
+    pub fn intersection(&self, i: usize, j: usize) -> i64 {
+        self.intersection[i * self.count + j]
+    }
+
+    /// The forms mod 2, after checking their identities: `plus + minus = intersection`,
+    /// `plus[i][j] = minus[j][i]` (from the two independent crossing counts), and
+    /// `intersection` symmetric with zero diagonal.
+    ///
+    /// # Errors
+    /// [`Error::Internal`] naming the first pair that breaks an identity.
+    pub fn forms(&self) -> Result<LinkingForms> {
+        let m = self.count;
+        let odd = |x: i64| x & 1 == 1;
+        let plus = BitMatrix::from_fn(m, m, |i, j| odd(self.lk[i * m + j]));
+        // minus[i][j] = Lk(c_i, c_j-) = Lk(c_j-, c_i+), from the second count.
+        let minus = BitMatrix::from_fn(m, m, |i, j| odd(self.under[j * m + i]));
+        let intersection = BitMatrix::from_fn(m, m, |i, j| odd(self.intersection[i * m + j]));
+        for i in 0..m {
+            for j in 0..m {
+                let fail = if plus.get(i, j) ^ minus.get(i, j) != intersection.get(i, j) {
+                    "plus + minus != intersection"
+                } else if plus.get(i, j) != minus.get(j, i) {
+                    "plus[i][j] != minus[j][i]"
+                } else if intersection.get(i, j) != intersection.get(j, i) {
+                    "the intersection form is not symmetric"
+                } else if i == j && intersection.get(i, i) {
+                    "the intersection form has a one on its diagonal"
+                } else {
+                    continue;
+                };
+                return Err(Error::Internal(format!(
+                    "linking: cycles {i} and {j}: {fail} (mod 2)"
+                )));
+            }
+        }
+        Ok(LinkingForms {
+            plus,
+            minus,
+            intersection,
+        })
+    }
+}
+
+/// The pushed copies of one cycle, as closed polylines (first point not repeated).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PushOff {
+    /// The left push-off on the surface: the midpoints of the crossed edges.
+    pub on_surface: Vec<[f64; 3]>,
+    /// The push-off moved into the exterior, `c+`.
+    pub plus: Vec<[f64; 3]>,
+    /// The push-off moved into the interior, `c-`.
+    pub minus: Vec<[f64; 3]>,
+}
+
+/// Relative size of the push: `eps = REL_EPS * least altitude` of the faces at each point.
+pub const REL_EPS: f64 = 1e-4;
+
+/// The factor by which `eps` shrinks for the last retries.
+const EPS_SHRINK: f64 = 1.0 / 64.0;
+
+/// Fixed generic projection directions (irrational components, far from the axes and the
+/// diagonals, so that grid-aligned meshes give no degenerate projections).
+const DIRECTIONS: [V3; 3] = [
+    [0.383_022_221_6, 0.321_393_804_8, 0.866_025_403_8],
+    [-0.594_822_786_7, 0.766_044_443_1, 0.243_210_346_1],
+    [0.701_708_022_1, -0.197_771_129_9, 0.684_443_932_1],
+];
+
+/// The linking forms of `cycles` on the surface `(positions, triangles)`.
+///
+/// # Arguments
+/// - `positions`, `triangles`: one closed, connected, orientable 2-manifold with outward
+///   (counterclockwise) orientation, vertices numbered `0..positions.len()`.
+/// - `cycles`: closed walks as vertex sequences (see the module docs for what is allowed).
+///
+/// # Returns
+/// The `m x m` forms, `m = cycles.len()`.
+///
+/// # Errors
+/// [`Error::Internal`] when a walk is not a closed walk along mesh edges, when the mesh is
+/// not a closed consistently oriented manifold (or has a zero-area triangle) around a walk,
+/// or when a pair of cycles fails the consistency checks in every retry. Within hantun these
+/// inputs come from earlier stages, so each of these is a bug there or here.
+///
+/// # Complexity
+/// See [`linking_numbers`].
+///
+/// # Example
+/// ```
+/// // The torus of the (u, v) grid, 8 x 4: vertex (i, j) is i * 4 + j.
+/// use std::f64::consts::TAU;
+/// let (nu, nv) = (8u32, 4u32);
+/// let mut positions = Vec::new();
+/// for i in 0..nu {
+///     for j in 0..nv {
+///         let (u, v) = (TAU * i as f64 / nu as f64, TAU * j as f64 / nv as f64);
+///         let r = 2.0 + v.cos();
+///         positions.push([r * u.cos(), r * u.sin(), -v.sin()]);
+///     }
+/// }
+/// let id = |i: u32, j: u32| (i % nu) * nv + j % nv;
+/// let mut triangles = Vec::new();
+/// for i in 0..nu {
+///     for j in 0..nv {
+///         let (a, b, c, d) = (id(i, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j));
+///         triangles.push([a, b, c]);
+///         triangles.push([a, c, d]);
+///     }
+/// }
+/// let meridian: Vec<u32> = (0..nv).map(|j| id(0, j)).collect();
+/// let longitude: Vec<u32> = (0..nu).map(|i| id(i, 0)).collect();
+/// let forms = hantun::linking::linking_forms(&positions, &triangles, &[meridian, longitude])?;
+/// // The meridian bounds a disk inside: it links nothing pushed out (a handle).
+/// assert!(!forms.plus.get(0, 0) && !forms.plus.get(0, 1));
+/// // The longitude bounds a disk outside: it links nothing pushed in (a tunnel).
+/// assert!(!forms.minus.get(1, 0) && !forms.minus.get(1, 1));
+/// assert!(forms.intersection.get(0, 1));
+/// # Ok::<(), hantun::Error>(())
+/// ```
+pub fn linking_forms(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    cycles: &[Vec<u32>],
+) -> Result<LinkingForms> {
+    linking_numbers(positions, triangles, cycles)?.forms()
+}
+
+/// The walks with backtracks cancelled, their left push-offs and the center of their
+/// vertices.
+struct Prepared {
+    walks: Vec<Vec<u32>>,
+    crossings: Vec<Vec<Crossing>>,
+    center: V3,
+}
+
+fn prepare(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    cycles: &[Vec<u32>],
+) -> Result<Prepared> {
+    let nv = positions.len();
+    for (c, w) in cycles.iter().enumerate() {
+        if let Some(&v) = w.iter().find(|&&v| v as usize >= nv) {
+            return Err(Error::Internal(format!(
+                "linking: cycle {c} names vertex {v}, but the mesh has {nv} vertices"
+            )));
+        }
+    }
+    let walks: Vec<Vec<u32>> = cycles.par_iter().map(|w| surface::reduce_walk(w)).collect();
+    let corners = Corners::build(nv, triangles, &walks)?;
+    let crossings = walks
+        .par_iter()
+        .enumerate()
+        .map(|(c, w)| corners.left_crossings(c, w))
+        .collect::<Result<Vec<_>>>()?;
+    // Coordinates relative to the middle of the walks keep the pushed points' rounding small.
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for &v in walks.iter().flatten() {
+        let p = positions[v as usize];
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let center = if lo[0] <= hi[0] {
+        [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]))
+    } else {
+        [0.0; 3]
+    };
+    Ok(Prepared {
+        walks,
+        crossings,
+        center,
+    })
+}
+
+/// The pushed curves `(plus, minus)` of cycle `c`, relative to the center.
+fn pushed_curves(
+    positions: &[[f64; 3]],
+    prep: &Prepared,
+    c: usize,
+    rel: f64,
+) -> Result<(Vec<V3>, Vec<V3>)> {
+    let cs = &prep.crossings[c];
+    let mut plus = Vec::with_capacity(cs.len());
+    let mut minus = Vec::with_capacity(cs.len());
+    for x in cs {
+        let (p, m) = surface::pushed_point(positions, prep.center, x, rel).ok_or_else(|| {
+            Error::Internal(format!(
+                "linking: cycle {c}: no outward direction at edge ({}, {}): a triangle there \
+                 has zero area, or its two triangles fold onto each other",
+                x.hub, x.rim
+            ))
+        })?;
+        plus.push(p);
+        minus.push(m);
+    }
+    Ok((plus, minus))
+}
+
+/// The pushed copies of every cycle, exactly as [`linking_numbers`] builds them in its first
+/// pass: for inspection, drawing, and checks against an independent linking number.
+///
+/// # Errors
+/// As [`linking_forms`], for walks and meshes.
+pub fn push_offs(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    cycles: &[Vec<u32>],
+) -> Result<Vec<PushOff>> {
+    let prep = prepare(positions, triangles, cycles)?;
+    let back = |v: &V3| surface::add(*v, prep.center);
+    (0..cycles.len())
+        .into_par_iter()
+        .map(|c| {
+            let (plus, minus) = pushed_curves(positions, &prep, c, REL_EPS)?;
+            let on_surface = prep.crossings[c]
+                .iter()
+                .map(|x| {
+                    let (h, r) = (positions[x.hub as usize], positions[x.rim as usize]);
+                    [0, 1, 2].map(|k| 0.5 * (h[k] + r[k]))
+                })
+                .collect();
+            Ok(PushOff {
+                on_surface,
+                plus: plus.iter().map(back).collect(),
+                minus: minus.iter().map(back).collect(),
+            })
+        })
+        .collect()
+}
+
+/// Why a pair of cycles failed its checks in one pass.
+fn pair_failure(s: &crossings::Sums, li: usize, lj: usize, expected: i64) -> Option<String> {
+    let n = s.cols;
+    let (ij, ji) = (li * n + lj, lj * n + li);
+    if s.ambiguous[ij] || s.ambiguous[ji] {
+        return Some("a crossing of the projections is degenerate (depths too close, or segments overlapping)".into());
+    }
+    for k in [ij, ji] {
+        if s.over[k] != s.under[k] {
+            return Some(format!(
+                "the crossing counts disagree ({} with the minus curve on top, {} with the plus curve on top)",
+                s.over[k], s.under[k]
+            ));
+        }
+    }
+    let diff = s.over[ij] - s.over[ji];
+    (diff != expected).then(|| {
+        format!(
+            "Lk(a, b+) - Lk(a, b-) = {diff}, but the intersection number is {expected} (a push-off \
+             crossed the surface?)"
+        )
+    })
+}
+
+/// The integer linking numbers `Lk(c_i, c_j+)` and intersection numbers `c_i . c_j` of
+/// `cycles`, checked (see the module docs); [`LinkingNumbers::forms`] reduces them mod 2.
+///
+/// # Errors
+/// As [`linking_forms`].
+///
+/// # Complexity
+/// For walks of total length `L` whose left push-offs cross `C` edges in all (about `2 L`),
+/// `m` cycles and `F` triangles:
+/// - time: O(F) for one pass over the triangles (collecting the corners at walk vertices),
+///   O(C log C + T) for the crossings, where `T` is the number of pairs of projected
+///   segments sharing a grid cell (about `C` when the loops are spread out, more where many
+///   loops run on top of each other), and O(m^2) for the checks; all parallel.
+/// - memory: `V / 8` bytes, 12 bytes per corner at a walk vertex, about 80 bytes per crossed
+///   edge (both families' points and grid records), and 17 `m^2` bytes per chunk of grid
+///   cells (at most 256 MiB in all), plus the `m x m` results.
+/// - retries, rare, redo only the failing pairs' cycles.
+pub fn linking_numbers(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    cycles: &[Vec<u32>],
+) -> Result<LinkingNumbers> {
+    let attempts: Vec<(f64, V3)> = [1.0, EPS_SHRINK]
+        .iter()
+        .flat_map(|&f| DIRECTIONS.iter().map(move |&d| (REL_EPS * f, d)))
+        .collect();
+    linking_numbers_with(positions, triangles, cycles, &attempts)
+}
+
+/// [`linking_numbers`] with the given sequence of `(relative eps, projection direction)`
+/// passes: the first for all pairs, each further one for the pairs still failing.
+fn linking_numbers_with(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    cycles: &[Vec<u32>],
+    attempts: &[(f64, V3)],
+) -> Result<LinkingNumbers> {
+    debug_assert!(!attempts.is_empty());
+    let m = cycles.len();
+    let prep = prepare(positions, triangles, cycles)?;
+    // expected[i][j] = c_j . c_i, the value of Lk(c_i, c_j+) - Lk(c_i, c_j-).
+    let expected = surface::crossing_counts(&prep.walks, &prep.crossings);
+    for i in 0..m {
+        for j in 0..=i {
+            if expected[i * m + j] != -expected[j * m + i] {
+                return Err(Error::Internal(format!(
+                    "linking: cycles {i} and {j}: the intersection numbers are not antisymmetric"
+                )));
+            }
+        }
+    }
+    let mut stats = LinkingStats {
+        cycles: m as u64,
+        walk_edges: prep.walks.iter().map(|w| w.len() as u64).sum(),
+        pushed_points: prep.crossings.iter().map(|c| c.len() as u64).sum(),
+        ..LinkingStats::default()
+    };
+    let mut over = vec![0i64; m * m];
+    let mut under = vec![0i64; m * m];
+    // Unordered pairs (i <= j) still to be settled, with the last reason they failed.
+    let mut pending: Vec<(usize, usize, String)> = Vec::new();
+    for (pass, &(rel, dir)) in attempts.iter().enumerate() {
+        // The cycles of the pairs to compute, in increasing order.
+        let subset: Vec<usize> = if pass == 0 {
+            (0..m).collect()
+        } else {
+            let mut s: Vec<usize> = pending.iter().flat_map(|p| [p.0, p.1]).collect();
+            s.sort_unstable();
+            s.dedup();
+            stats.retried_pairs += pending.len() as u64;
+            s
+        };
+        let curves = subset
+            .par_iter()
+            .map(|&c| pushed_curves(positions, &prep, c, rel))
+            .collect::<Result<Vec<_>>>()?;
+        let (plus, minus): (Vec<_>, Vec<_>) = curves.into_iter().unzip();
+        let sums = crossings::crossing_sums(minus, plus, dir)?;
+        stats.passes += 1;
+        let local = |c: usize| {
+            subset
+                .binary_search(&c)
+                .expect("every pending cycle is in the subset")
+        };
+        let mut settle = |i: usize, j: usize| -> Option<String> {
+            let (li, lj) = (local(i), local(j));
+            if let Some(why) = pair_failure(&sums, li, lj, expected[i * m + j]) {
+                return Some(why);
+            }
+            let n = sums.cols;
+            for (a, b, la, lb) in [(i, j, li, lj), (j, i, lj, li)] {
+                over[a * m + b] = sums.over[la * n + lb];
+                under[a * m + b] = sums.under[la * n + lb];
+            }
+            None
+        };
+        pending = if pass == 0 {
+            stats.grid = sums.stats;
+            (0..m)
+                .flat_map(|j| (0..=j).map(move |i| (i, j)))
+                .filter_map(|(i, j)| settle(i, j).map(|why| (i, j, why)))
+                .collect()
+        } else {
+            pending
+                .into_iter()
+                .filter_map(|(i, j, _)| settle(i, j).map(|why| (i, j, why)))
+                .collect()
+        };
+        if pending.is_empty() {
+            break;
+        }
+    }
+    if let Some((i, j, why)) = pending.first() {
+        return Err(Error::Internal(format!(
+            "linking: cycles {i} and {j}: {why}, in all {} passes (projection directions and \
+             push distances; {} pairs failed)",
+            attempts.len(),
+            pending.len()
+        )));
+    }
+    let intersection = expected.iter().map(|&x| -x).collect();
+    Ok(LinkingNumbers {
+        count: m,
+        lk: over,
+        intersection,
+        stats,
+        under,
+    })
+}
+
+#[cfg(test)]
+mod tests;

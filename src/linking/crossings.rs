@@ -1,0 +1,687 @@
+//! Linking numbers of many pairs of closed polylines at once, by counting crossings in one
+//! projection.
+//!
+//! Every curve of the `minus` family is paired with every curve of the `plus` family. All
+//! curves are projected along one direction `d`; `Lk(a, b)` is the sum of the signs of the
+//! crossings where `a` passes over `b` (nearer a viewer at `+d`), and equally the sum over
+//! the crossings where `b` passes over `a`. Both sums are returned, for every pair.
+//!
+//! # Exactness
+//! Projected coordinates are snapped to integers on a grid of `2^50` steps across the
+//! bounding box (no coarser than the rounding of the `f64` inputs themselves), and every
+//! planar predicate is an exact `i128` determinant. Degenerate contacts (a vertex of one
+//! projection on a segment of another, collinear overlaps) are resolved by simulation of
+//! simplicity: the whole `plus` family is translated by the infinitesimal vector
+//! `(delta, delta^2)`. The crossings counted are then exactly those of two generic closed
+//! plane curves, so the two sums of a pair can only differ through a bug. Only the depth
+//! comparison at a crossing is floating point; a crossing whose two depths are too close to
+//! separate, or whose segments overlap in projection, marks its pair *ambiguous* so that the
+//! caller can try another direction.
+//!
+//! # Finding the crossings
+//! All segments of both families go into one uniform grid (sorted `(cell, segment)` records;
+//! only occupied cells exist), with a cell side of the mean segment extent; segments longer
+//! than four cells are first split into pieces of at most four cells, so that no piece is
+//! listed in more than 25 cells whatever the spread of lengths. A pair of segments is tested in each cell
+//! where both are listed, but counted only in the cell at the lower corner of the overlap
+//! of their cell ranges, so a crossing is counted exactly once. Cells are processed in
+//! parallel in a few chunks per thread, each summing into its own integer matrix: the sums
+//! do not depend on the number of threads.
+
+use rayon::prelude::*;
+
+use super::surface::{cross, dot, norm, scale, V3};
+use crate::error::{Error, Result};
+
+/// Snapped coordinates span `[0, 2^SNAP_BITS]`: differences fit in 51 bits and products of
+/// two differences in 102, well inside `i128`.
+const SNAP_BITS: i32 = 50;
+
+/// Cells are at least this many snapped units wide, so that cell coordinates fit in `u32`.
+const MIN_CELL: i64 = 1 << (SNAP_BITS - 31);
+
+/// Segments longer than this many cells are split into pieces no longer than that.
+const SPLIT: i64 = 4;
+
+/// Depth differences below this fraction of the coordinate span are too close to call.
+const DEPTH_TOLERANCE: f64 = 1e-12;
+
+/// Budget for the per-chunk count matrices, in bytes.
+const ACCUMULATOR_BUDGET: usize = 256 << 20;
+
+/// Counts of the work done by one call, for reports and benchmarks.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct GridStats {
+    /// Segments of both families (after dropping those of zero projected length).
+    pub segments: u64,
+    /// `(cell, segment)` records of the grid.
+    pub entries: u64,
+    /// Cells holding segments of both families.
+    pub cells: u64,
+    /// Segment pairs tested.
+    pub pair_tests: u64,
+    /// Crossings found (all pairs, both over and under).
+    pub crossings: u64,
+}
+
+/// The crossing sums of every pair `(minus curve i, plus curve j)`, row-major `rows x cols`.
+pub(super) struct Sums {
+    /// Number of plus curves.
+    pub cols: usize,
+    /// Signed crossings where minus curve `i` passes over plus curve `j`.
+    pub over: Vec<i64>,
+    /// Signed crossings where plus curve `j` passes over minus curve `i`, with the sign
+    /// taken from the upper curve, so that `over == under` for any correct count.
+    pub under: Vec<i64>,
+    /// Pairs with a crossing that could not be decided reliably.
+    pub ambiguous: Vec<bool>,
+    /// Work counts.
+    pub stats: GridStats,
+}
+
+/// A snapped projected point: exact plane coordinates and the depth along `d`.
+#[derive(Clone, Copy, Debug)]
+struct Pt {
+    x: i64,
+    y: i64,
+    z: f64,
+}
+
+/// One family of snapped closed polylines, end to end: curve `c` is
+/// `pts[starts[c]..starts[c + 1]]`, whose last point repeats its first (so segment `k` is
+/// `pts[k] -> pts[k + 1]` for every `k` but the last of each curve). Points that snap onto
+/// each other stay: each carries the depth at one end of a segment, and only the segment of
+/// length zero between them is skipped.
+struct Family {
+    pts: Vec<Pt>,
+    starts: Vec<u32>,
+    /// The curve of each point.
+    curve: Vec<u32>,
+}
+
+impl Family {
+    /// Lays the snapped closed curves end to end, splitting every segment longer than `max`
+    /// into pieces no longer than `max`: with `max` four cells, a piece meets at most 5 x 5
+    /// grid cells however the segment lengths vary, and there are at most 1.25 times as many
+    /// pieces as segments when a cell is their mean extent. The split points are rounded to the integer grid,
+    /// which moves the curve by at most one unit (`2^-50` of the span).
+    fn new(curves: Vec<Vec<Pt>>, max: i64) -> Result<Family> {
+        let pieces = |a: Pt, b: Pt| (extent(a, b) as i64 + max - 1) / max;
+        let total: i64 = curves
+            .iter()
+            .flat_map(|c| c.windows(2).map(|w| pieces(w[0], w[1]).max(1)))
+            .sum::<i64>()
+            + curves.len() as i64;
+        if total >= 1 << 31 {
+            return Err(Error::Internal(
+                "linking: more than 2^31 pushed points in one family".into(),
+            ));
+        }
+        let mut pts = Vec::with_capacity(total as usize);
+        let mut starts = Vec::with_capacity(curves.len() + 1);
+        for c in curves {
+            starts.push(pts.len() as u32);
+            for w in c.windows(2) {
+                let (a, b) = (w[0], w[1]);
+                pts.push(a);
+                let k = pieces(a, b);
+                for i in 1..k {
+                    let at = |p: i64, q: i64| p + ((q - p) as i128 * i as i128 / k as i128) as i64;
+                    pts.push(Pt {
+                        x: at(a.x, b.x),
+                        y: at(a.y, b.y),
+                        z: a.z + (b.z - a.z) * (i as f64 / k as f64),
+                    });
+                }
+            }
+            if let Some(&last) = c.last() {
+                pts.push(last);
+            }
+        }
+        starts.push(pts.len() as u32);
+        let mut curve = vec![0u32; pts.len()];
+        for (c, w) in starts.windows(2).enumerate() {
+            curve[w[0] as usize..w[1] as usize].fill(c as u32);
+        }
+        Ok(Family { pts, starts, curve })
+    }
+
+    /// The segments of positive projected length, by their first point. A segment of
+    /// length zero (a piece of a curve along the direction of view) meets no segment of
+    /// the other, perturbed family, so leaving it out changes no count.
+    fn segments(&self) -> impl ParallelIterator<Item = u32> + '_ {
+        (0..self.starts.len() - 1)
+            .into_par_iter()
+            .flat_map_iter(move |c| {
+                let (s, e) = (self.starts[c], self.starts[c + 1]);
+                (s..e.max(s + 1) - 1).filter(move |&k| {
+                    let (a, b) = (self.pts[k as usize], self.pts[k as usize + 1]);
+                    (a.x, a.y) != (b.x, b.y)
+                })
+            })
+    }
+}
+
+/// The extent of the segment `a b`: the larger of its x and y extents.
+fn extent(a: Pt, b: Pt) -> u64 {
+    (a.x - b.x).unsigned_abs().max((a.y - b.y).unsigned_abs())
+}
+
+/// The orthonormal frame `(e1, e2, d)` with `e1 x e2 = d` of a projection along `dir`.
+fn frame(dir: V3) -> (V3, V3, V3) {
+    let d = scale(dir, 1.0 / norm(dir));
+    let helper = if d[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let e1 = cross(helper, d);
+    let e1 = scale(e1, 1.0 / norm(e1));
+    let e2 = cross(d, e1);
+    (e1, e2, d)
+}
+
+/// Orientation of `c` against the directed line `a -> b`, exact: positive when `c` is to the
+/// left.
+#[inline]
+fn orient(a: Pt, b: Pt, c: Pt) -> i128 {
+    (b.x - a.x) as i128 * (c.y - a.y) as i128 - (b.y - a.y) as i128 * (c.x - a.x) as i128
+}
+
+/// [`orient`] in floating point (each coordinate difference is exact, below `2^53`).
+#[inline]
+fn orient_f64(a: Pt, b: Pt, c: Pt) -> f64 {
+    (b.x - a.x) as f64 * (c.y - a.y) as f64 - (b.y - a.y) as f64 * (c.x - a.x) as f64
+}
+
+/// The sign of `orient(a, b, c)` after moving `c` by `shift * (delta, delta^2)` for an
+/// infinitesimal `delta > 0` (`shift = 1`: `c` is in the plus family, `a b` in the minus
+/// family; `shift = -1`: the other way round). Never zero for `a != b`.
+#[inline]
+fn perturbed_sign(o: i128, a: Pt, b: Pt, shift: i64) -> i64 {
+    if o != 0 {
+        return o.signum() as i64;
+    }
+    // orient(a, b, c + t) = orient(a, b, c) + (bx - ax) t_y - (by - ay) t_x.
+    let dy = b.y - a.y;
+    if dy != 0 {
+        return -shift * dy.signum();
+    }
+    shift * (b.x - a.x).signum()
+}
+
+/// The crossing sums of every pair (minus curve, plus curve) for projection direction `dir`.
+///
+/// # Complexity
+/// With `N` segments in all (at most `1.25 N` pieces after splitting) and `T` segment pairs
+/// sharing a grid cell: O(N log N + T) time (parallel); `T` is about `N` for curves spread
+/// over the surface, and grows with the square of the number of curves running on top of
+/// each other in projection. Memory, beyond the input: 28 bytes per point, 12 bytes per
+/// grid record (about three per segment), and `17 rows cols` bytes per chunk of cells, the
+/// chunk count chosen to keep these matrices within 256 MiB.
+pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) -> Result<Sums> {
+    let (e1, e2, d) = frame(dir);
+    // Projected in place: (x, y, depth) in the frame (e1, e2, d).
+    let project = |mut curves: Vec<Vec<V3>>| -> Vec<Vec<V3>> {
+        curves.par_iter_mut().for_each(|c| {
+            for p in c.iter_mut() {
+                *p = [dot(*p, e1), dot(*p, e2), dot(*p, d)];
+            }
+        });
+        curves
+    };
+    let (pm, pp) = (project(minus), project(plus));
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in pm.iter().chain(&pp).flatten() {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let (rows, cols) = (pm.len(), pp.len());
+    let empty = || Sums {
+        cols,
+        over: vec![0; rows * cols],
+        under: vec![0; rows * cols],
+        ambiguous: vec![false; rows * cols],
+        stats: GridStats::default(),
+    };
+    if lo[0] > hi[0] {
+        return Ok(empty());
+    }
+    if !(lo.iter().chain(&hi).all(|c| c.is_finite())) {
+        return Err(Error::Internal(
+            "linking: a pushed curve has a non-finite coordinate".into(),
+        ));
+    }
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let snap = if span > 0.0 {
+        (2f64).powi(SNAP_BITS) / span
+    } else {
+        1.0
+    };
+    let tolerance = DEPTH_TOLERANCE * span.max(hi[2] - lo[2]).max(f64::MIN_POSITIVE);
+    // Snapped curves (each closed by repeating its first point), then the cell side: the
+    // mean segment extent (the larger of its x and y extents). At a given density the pairs
+    // tested grow like (side + extent)^4 / side^2, least at side = extent; larger cells cost
+    // more tests, smaller ones more records (measured: twice or half this side is 30%
+    // slower on dense inputs).
+    let snapped = |curves: Vec<Vec<V3>>| -> Vec<Vec<Pt>> {
+        curves
+            .into_par_iter()
+            .map(|c| {
+                let mut out: Vec<Pt> = c
+                    .iter()
+                    .map(|p| Pt {
+                        x: ((p[0] - lo[0]) * snap).round() as i64,
+                        y: ((p[1] - lo[1]) * snap).round() as i64,
+                        z: p[2],
+                    })
+                    .collect();
+                if out.len() >= 2 {
+                    out.push(out[0]);
+                } else {
+                    out.clear();
+                }
+                out
+            })
+            .collect()
+    };
+    let (sm, sp) = (snapped(pm), snapped(pp));
+    let (count, total_extent) = sm
+        .par_iter()
+        .chain(&sp)
+        .map(|c| {
+            c.windows(2)
+                .map(|w| extent(w[0], w[1]))
+                .filter(|&e| e > 0)
+                .fold((0u64, 0u128), |(n, l), e| (n + 1, l + e as u128))
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    if count == 0 {
+        return Ok(empty());
+    }
+    let side = ((total_extent / count as u128) as i64).max(MIN_CELL);
+    let (fm, fp) = (
+        Family::new(sm, SPLIT * side)?,
+        Family::new(sp, SPLIT * side)?,
+    );
+    let (nm, np) = (fm.segments().count() as u64, fp.segments().count() as u64);
+    let nseg = nm + np;
+    if nm == 0 || np == 0 {
+        let mut s = empty();
+        s.stats.segments = nseg;
+        return Ok(s);
+    }
+    const PLUS: u32 = 1 << 31;
+    let records = |f: &Family, tag: u32| -> Vec<[u32; 3]> {
+        f.segments()
+            .flat_map_iter(|k| {
+                let (a, b) = (f.pts[k as usize], f.pts[k as usize + 1]);
+                let (x0, x1) = ((a.x.min(b.x) / side) as u32, (a.x.max(b.x) / side) as u32);
+                let (y0, y1) = ((a.y.min(b.y) / side) as u32, (a.y.max(b.y) / side) as u32);
+                (x0..=x1).flat_map(move |cx| (y0..=y1).map(move |cy| [cx, cy, k | tag]))
+            })
+            .collect()
+    };
+    let mut entries = records(&fm, 0);
+    entries.append(&mut records(&fp, PLUS));
+    if entries.len() >= u32::MAX as usize {
+        return Err(Error::Internal(
+            "linking: more than 2^32 grid records in one pass".into(),
+        ));
+    }
+    // Records are unique, so the sorted order is a function of the input.
+    entries.par_sort_unstable();
+
+    // Cells with segments of both families: (first record, first plus record, end).
+    let mut cells: Vec<[u32; 3]> = Vec::new();
+    let mut start = 0usize;
+    while start < entries.len() {
+        let key = (entries[start][0], entries[start][1]);
+        let mut end = start;
+        while end < entries.len() && (entries[end][0], entries[end][1]) == key {
+            end += 1;
+        }
+        let mid = start + entries[start..end].partition_point(|e| e[2] & PLUS == 0);
+        if mid > start && mid < end {
+            cells.push([start as u32, mid as u32, end as u32]);
+        }
+        start = end;
+    }
+
+    // Chunks of consecutive cells with about equal numbers of pair tests.
+    let cost = |c: &[u32; 3]| ((c[1] - c[0]) as u64) * ((c[2] - c[1]) as u64);
+    let total: u64 = cells.iter().map(cost).sum();
+    let per_chunk_bytes = 17 * rows * cols;
+    let chunks = (ACCUMULATOR_BUDGET / per_chunk_bytes.max(1))
+        .min(2 * rayon::current_num_threads())
+        .max(1);
+    let mut bounds = vec![0usize];
+    let mut acc = 0u64;
+    for (i, c) in cells.iter().enumerate() {
+        acc += cost(c);
+        if acc * chunks as u64 >= total * bounds.len() as u64 && bounds.len() < chunks {
+            bounds.push(i + 1);
+        }
+    }
+    bounds.push(cells.len());
+    bounds.dedup();
+
+    let partial: Vec<Counts> = bounds
+        .par_windows(2)
+        .map(|w| {
+            let mut counts = Counts::new(rows * cols);
+            let (mut ms, mut ps, mut boxes) = (Vec::new(), Vec::new(), Vec::new());
+            for cell in &cells[w[0]..w[1]] {
+                let (a, b, c) = (cell[0] as usize, cell[1] as usize, cell[2] as usize);
+                let corner = (entries[a][0] as i64 * side, entries[a][1] as i64 * side);
+                ms.clear();
+                ms.extend(entries[a..b].iter().map(|e| Seg::new(&fm, e[2])));
+                ps.clear();
+                ps.extend(entries[b..c].iter().map(|e| Seg::new(&fp, e[2] & !PLUS)));
+                boxes.clear();
+                boxes.extend(ps.iter().map(|q| [q.lo[0], q.lo[1], q.hi[0], q.hi[1]]));
+                count_cell(&ms, &ps, &boxes, corner, cols, tolerance, &mut counts);
+            }
+            counts
+        })
+        .collect();
+    let mut out = empty();
+    for c in partial {
+        for (k, [o, u]) in c.sums.iter().enumerate() {
+            out.over[k] += o;
+            out.under[k] += u;
+        }
+        for (a, b) in out.ambiguous.iter_mut().zip(&c.ambiguous) {
+            *a |= b;
+        }
+        out.stats.pair_tests += c.pair_tests;
+        out.stats.crossings += c.crossings;
+    }
+    out.stats.segments = nseg;
+    out.stats.entries = entries.len() as u64;
+    out.stats.cells = cells.len() as u64;
+    Ok(out)
+}
+
+/// A segment copied out of its family for the tests of one cell: its ends, bounding box and
+/// curve, contiguous in memory.
+#[derive(Clone, Copy)]
+struct Seg {
+    a: Pt,
+    b: Pt,
+    lo: [i64; 2],
+    hi: [i64; 2],
+    curve: u32,
+}
+
+impl Seg {
+    #[inline]
+    fn new(f: &Family, k: u32) -> Self {
+        let (a, b) = (f.pts[k as usize], f.pts[k as usize + 1]);
+        Seg {
+            a,
+            b,
+            lo: [a.x.min(b.x), a.y.min(b.y)],
+            hi: [a.x.max(b.x), a.y.max(b.y)],
+            curve: f.curve[k as usize],
+        }
+    }
+}
+
+/// The counts of one chunk of cells: `[over, under]` of each pair side by side, so that a
+/// crossing touches one cache line.
+struct Counts {
+    sums: Vec<[i64; 2]>,
+    ambiguous: Vec<bool>,
+    pair_tests: u64,
+    crossings: u64,
+}
+
+impl Counts {
+    fn new(pairs: usize) -> Self {
+        Counts {
+            sums: vec![[0; 2]; pairs],
+            ambiguous: vec![false; pairs],
+            pair_tests: 0,
+            crossings: 0,
+        }
+    }
+}
+
+/// Tests every (minus, plus) pair of segments listed in the cell whose lower corner is
+/// `corner` and adds the crossings this cell owns to `out` (`cols` plus curves). `boxes`
+/// holds the plus segments' bounding boxes `[lo x, lo y, hi x, hi y]` apart, for a compact
+/// inner loop: most pairs end at the box test.
+fn count_cell(
+    ms: &[Seg],
+    ps: &[Seg],
+    boxes: &[[i64; 4]],
+    corner: (i64, i64),
+    cols: usize,
+    tolerance: f64,
+    out: &mut Counts,
+) {
+    for m in ms {
+        let (p0, p1) = (m.a, m.b);
+        let ([lx, ly], [hx, hy]) = (m.lo, m.hi);
+        for (k, b) in boxes.iter().enumerate() {
+            // Bounding boxes (a superset of the perturbed test), then ownership: this cell is
+            // the lower corner of the overlap of the two cell ranges.
+            if b[0] > hx || lx > b[2] || b[1] > hy || ly > b[3] {
+                continue;
+            }
+            if lx.max(b[0]) < corner.0 || ly.max(b[1]) < corner.1 {
+                continue;
+            }
+            out.pair_tests += 1;
+            let q = &ps[k];
+            let (q0, q1) = (q.a, q.b);
+            let o1 = orient(p0, p1, q0);
+            let o2 = orient(p0, p1, q1);
+            if perturbed_sign(o1, p0, p1, 1) == perturbed_sign(o2, p0, p1, 1) {
+                continue;
+            }
+            let o3 = orient(q0, q1, p0);
+            let o4 = orient(q0, q1, p1);
+            if perturbed_sign(o3, q0, q1, -1) == perturbed_sign(o4, q0, q1, -1) {
+                continue;
+            }
+            out.crossings += 1;
+            let pair = m.curve as usize * cols + q.curve as usize;
+            let dm = [p1.x - p0.x, p1.y - p0.y];
+            let dp = [q1.x - q0.x, q1.y - q0.y];
+            let turn = dm[0] as i128 * dp[1] as i128 - dm[1] as i128 * dp[0] as i128;
+            // Collinear overlaps (o1 = o2 = 0 or o3 = o4 = 0) have no single crossing point
+            // to take depths at; parallel segments cannot cross at all.
+            if o1 == o2 || o3 == o4 || turn == 0 {
+                out.ambiguous[pair] = true;
+                continue;
+            }
+            // Parameters of the crossing along each segment, for the depths only: floating
+            // point suffices (the coordinate differences are exact in f64).
+            let lam = orient_f64(q0, q1, p0) / (orient_f64(q0, q1, p0) - orient_f64(q0, q1, p1));
+            let mu = orient_f64(p0, p1, q0) / (orient_f64(p0, p1, q0) - orient_f64(p0, p1, q1));
+            let zm = p0.z + lam.clamp(0.0, 1.0) * (p1.z - p0.z);
+            let zp = q0.z + mu.clamp(0.0, 1.0) * (q1.z - q0.z);
+            if (zm - zp).abs() <= tolerance {
+                out.ambiguous[pair] = true;
+                continue;
+            }
+            // The sign of a crossing is that of (upper direction) x (lower direction).
+            let sign = turn.signum() as i64;
+            if zm > zp {
+                out.sums[pair][0] += sign;
+            } else {
+                out.sums[pair][1] -= sign;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::TAU;
+
+    fn circle(c: V3, e1: V3, e2: V3, r: f64, n: usize) -> Vec<V3> {
+        (0..n)
+            .map(|k| {
+                let a = TAU * k as f64 / n as f64;
+                [
+                    c[0] + r * (a.cos() * e1[0] + a.sin() * e2[0]),
+                    c[1] + r * (a.cos() * e1[1] + a.sin() * e2[1]),
+                    c[2] + r * (a.cos() * e1[2] + a.sin() * e2[2]),
+                ]
+            })
+            .collect()
+    }
+
+    const DIR: V3 = [0.3, 0.5, 0.8];
+
+    fn sums(minus: &[Vec<V3>], plus: &[Vec<V3>], dir: V3) -> Sums {
+        crossing_sums(minus.to_vec(), plus.to_vec(), dir).unwrap()
+    }
+
+    #[test]
+    fn hopf_links_and_unlinks() {
+        // a: counterclockwise about +z; b threads it downward at the origin: Lk = -1 (the
+        // convention of Gauss's integral).
+        let a = circle([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 1.0, 64);
+        let b = circle([1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], 1.0, 64);
+        let far = circle([5.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], 1.0, 40);
+        let rev: Vec<V3> = b.iter().rev().copied().collect();
+        let s = sums(
+            &[a.clone(), b.clone()],
+            &[b.clone(), a.clone(), far, rev],
+            DIR,
+        );
+        // A curve and its own copy (or reverse) meet everywhere: those pairs, and only
+        // those, are ambiguous.
+        let same = [1, 4, 7];
+        for k in 0..8 {
+            assert_eq!(s.ambiguous[k], same.contains(&k), "pair {k}");
+            if !same.contains(&k) {
+                assert_eq!(s.over[k], s.under[k], "pair {k}");
+                assert_eq!(s.over[k], [-1, 0, 0, 1, 0, -1, 0, 0][k], "pair {k}");
+            }
+        }
+        assert!(s.stats.crossings > 0);
+        for dir in [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.1, -0.7, 0.2]] {
+            let t = sums(std::slice::from_ref(&a), std::slice::from_ref(&b), dir);
+            assert_eq!((t.over[0], t.under[0]), (-1, -1), "{dir:?}");
+        }
+    }
+
+    #[test]
+    fn degenerate_contacts_are_counted_consistently() {
+        // Axis-aligned squares with vertices on each other's edges, projected straight down:
+        // every contact is degenerate, and only the perturbation decides.
+        let sq = |x0: f64, y0: f64, z: f64, w: f64| {
+            vec![
+                [x0, y0, z],
+                [x0 + w, y0, z],
+                [x0 + w, y0 + w, z],
+                [x0, y0 + w, z],
+            ]
+        };
+        let minus = vec![
+            sq(0.0, 0.0, 0.0, 2.0),
+            sq(1.0, 0.0, 1.0, 2.0),
+            sq(0.0, 0.0, 0.0, 1.0),
+        ];
+        let plus = vec![
+            sq(1.0, 1.0, 1.0, 2.0),
+            sq(0.0, 0.0, 2.0, 2.0),
+            sq(2.0, 0.0, -1.0, 1.0),
+            sq(0.5, -1.0, 0.5, 3.0),
+        ];
+        let s = sums(&minus, &plus, [0.0, 0.0, 1.0]);
+        for k in 0..s.over.len() {
+            // Overlapping collinear edges are reported, everything else is consistent.
+            if !s.ambiguous[k] {
+                assert_eq!(s.over[k], s.under[k], "pair {k}");
+                assert_eq!(s.over[k], 0, "coplanar-level squares do not link");
+            }
+        }
+        // A square and a vertical square through it: one threads the other.
+        let vert = vec![
+            [1.0, 1.0, -1.0],
+            [1.0, 1.0, 1.0],
+            [3.0, 1.0, 1.0],
+            [3.0, 1.0, -1.0],
+        ];
+        let t = sums(&[sq(0.0, 0.0, 0.0, 2.0)], &[vert], [0.0, 1.0, 0.0]);
+        assert_eq!(t.over[0], t.under[0]);
+        assert_eq!(t.over[0].abs(), 1);
+    }
+
+    #[test]
+    fn many_curves_agree_with_pairwise_counts() {
+        // Random small loops: the grid result for all pairs at once equals the result of
+        // each pair alone (a one-pair grid), whatever the chunking.
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut curves = Vec::new();
+        for _ in 0..12 {
+            let c = [rnd(), rnd(), rnd()];
+            let n = 5 + (rnd().abs() * 20.0) as usize;
+            let curve: Vec<V3> = (0..n)
+                .map(|_| [c[0] + rnd(), c[1] + rnd(), c[2] + rnd()])
+                .collect();
+            curves.push(curve);
+        }
+        let (minus, plus) = curves.split_at(6);
+        let s = sums(minus, plus, DIR);
+        assert_eq!(s.over, s.under);
+        for i in 0..6 {
+            for j in 0..6 {
+                let one = sums(&minus[i..=i], &plus[j..=j], DIR);
+                assert_eq!(one.over[0], s.over[i * 6 + j], "pair {i} {j}");
+            }
+        }
+        assert!(s.over.iter().any(|&x| x != 0), "some random loops link");
+    }
+
+    #[test]
+    fn long_segments_are_split_into_cell_sized_pieces() {
+        // A diamond of four long diagonal segments (a bounding-box grid would list each in
+        // about 10^5 cells), threaded by forty small rings of 32 short segments each.
+        let diamond = vec![
+            [50.0, 0.0, 0.0],
+            [100.0, 50.0, 0.0],
+            [50.0, 100.0, 0.0],
+            [0.0, 50.0, 0.0],
+        ];
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let rings: Vec<Vec<V3>> = (0..40)
+            .map(|k| {
+                let t = 1.0 + 1.2 * k as f64;
+                circle([50.0 + t, t, 0.0], [h, -h, 0.0], [0.0, 0.0, 1.0], 0.5, 32)
+            })
+            .collect();
+        let s = sums(std::slice::from_ref(&diamond), &rings, DIR);
+        assert_eq!(s.over, s.under);
+        assert!(s.over.iter().all(|&x| x == -1), "{:?}", s.over);
+        let segments = 4 + 40 * 32;
+        assert!(s.stats.segments <= segments as u64 * 5 / 4, "{:?}", s.stats);
+        assert!(s.stats.entries <= 8 * s.stats.segments, "{:?}", s.stats);
+    }
+
+    #[test]
+    fn empty_and_degenerate_curves() {
+        let a = circle([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 1.0, 16);
+        let point = vec![[0.0, 0.0, 0.5]; 3];
+        let s = sums(&[vec![], point, a.clone()], &[a.clone(), vec![]], DIR);
+        assert_eq!(s.over, vec![0; 6]);
+        let s = sums(&[], &[a], DIR);
+        assert!(s.over.is_empty());
+    }
+}
