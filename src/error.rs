@@ -119,6 +119,9 @@ pub enum Error {
         /// The operating system's reason.
         source: io::Error,
     },
+    /// An option is out of range (a zero direction, a bad count).
+    #[error("invalid option: {0}")]
+    Options(String),
     /// An output or work file could not be written.
     #[error("{path}: cannot write: {source}")]
     Write {
@@ -167,7 +170,7 @@ impl Error {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            Error::Input(_) | Error::Open { .. } | Error::Loops { .. }
+            Error::Input(_) | Error::Open { .. } | Error::Loops { .. } | Error::Options(_)
         )
     }
 }

@@ -49,9 +49,12 @@ pub mod input;
 pub mod linking;
 pub mod loops;
 pub mod mesh;
+pub mod output;
+pub mod pipeline;
 pub mod reeb;
 #[allow(unsafe_code)]
 pub mod storage;
+pub mod tighten;
 pub mod topology;
 pub mod verify;
 

@@ -3,7 +3,8 @@
 pub mod verify;
 
 use std::io::{self, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use hantun::topology::{self, MeshInfo};
 use hantun::{input, Error};
@@ -131,4 +132,114 @@ fn human(file: &Path, i: &MeshInfo) -> String {
         }
     }
     s
+}
+
+/// Parses `x,y,z` into a direction.
+pub fn parse_direction(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!("expected three numbers `x,y,z`, got `{s}`"));
+    }
+    let mut d = [0.0; 3];
+    for (c, p) in d.iter_mut().zip(&parts) {
+        *c = p
+            .parse::<f64>()
+            .map_err(|_| format!("`{p}` is not a number"))?;
+        if !c.is_finite() {
+            return Err(format!("`{p}` is not a finite number"));
+        }
+    }
+    if d == [0.0; 3] {
+        return Err("the direction must not be zero".into());
+    }
+    Ok(d)
+}
+
+/// Options of `hantun loops`.
+pub struct LoopsArgs {
+    pub mesh: PathBuf,
+    pub output: PathBuf,
+    pub obj: Option<PathBuf>,
+    pub direction: Option<[f64; 3]>,
+    pub threads: Option<usize>,
+    pub quiet: bool,
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    if a.as_os_str() == "-" || b.as_os_str() == "-" {
+        return false;
+    }
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// `hantun loops MESH -o LOOPS.json [--obj LOOPS.obj] [--direction x,y,z] [--threads N]`.
+pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
+    for out in std::iter::once(&args.output).chain(args.obj.as_ref()) {
+        if same_file(out, &args.mesh) {
+            return Err(Failure::Lib(Error::Options(format!(
+                "the output {} is the input mesh; refusing to overwrite it",
+                out.display()
+            ))));
+        }
+    }
+    if let Some(n) = args.threads {
+        if n == 0 {
+            return Err(Failure::Lib(Error::Options(
+                "--threads must be at least 1".into(),
+            )));
+        }
+        // The first pool wins; a library user who built one keeps it.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
+    }
+    let start = Instant::now();
+    let mesh = input::read_mesh(&args.mesh)?;
+    let options = hantun::pipeline::LoopOptions {
+        direction: args.direction,
+    };
+    let result = hantun::pipeline::find_loops(&mesh, &args.mesh, &options)?;
+    // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
+    if let Some(obj) = &args.obj {
+        hantun::output::write_atomic(obj, result.to_obj(&mesh.positions).as_bytes())?;
+    }
+    hantun::output::write_atomic(&args.output, result.to_json()?.as_bytes()).map_err(
+        |e| match e {
+            Error::Write { source, .. } if source.kind() == io::ErrorKind::BrokenPipe => {
+                Failure::BrokenPipe
+            }
+            e => Failure::Lib(e),
+        },
+    )?;
+    if !args.quiet {
+        let mut err = io::stderr().lock();
+        for w in &result.warnings {
+            let _ = writeln!(err, "hantun: warning: {w}");
+        }
+        for c in &result.components {
+            let total = |loops: &[hantun::output::Loop]| -> (usize, f64) {
+                let mine: Vec<_> = loops
+                    .iter()
+                    .filter(|l| l.component == c.component)
+                    .collect();
+                (mine.len(), mine.iter().map(|l| l.length).sum())
+            };
+            let (nh, lh) = total(&result.handles);
+            let (nt, lt) = total(&result.tunnels);
+            let _ = writeln!(
+                err,
+                "hantun: component {}: genus {}, {} vertices; {nh} handles (total length {lh:.6}), {nt} tunnels (total length {lt:.6})",
+                c.component, c.genus, c.vertices
+            );
+        }
+        let _ = writeln!(
+            err,
+            "hantun: done in {:.3} s",
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
 }

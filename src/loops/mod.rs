@@ -10,6 +10,7 @@
 //! A second sweep collects the paths and contours, since only after the first one is it known
 //! which arcs and saddles they belong to.
 
+pub mod classify;
 pub mod walk;
 
 use crate::reeb::sweep::{self, Lifting, SweepStats};

@@ -3,8 +3,10 @@
 mod cli;
 mod gen_shapes;
 mod lift;
+mod loops;
 mod manifest;
 mod ply_formats;
 mod reeb;
+mod tighten;
 mod util;
 mod verify;

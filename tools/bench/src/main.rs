@@ -33,6 +33,14 @@ enum Command {
         /// The mesh file.
         file: PathBuf,
     },
+    /// Time each step of the loop computation on the first component of a mesh.
+    Loops {
+        /// The mesh file.
+        file: PathBuf,
+        /// Stop after the Reeb graph and the lifted loops (skip Steps 4-5).
+        #[arg(long)]
+        reeb_only: bool,
+    },
 }
 
 /// A field of /proc/self/status in bytes (Linux); 0 where unavailable.
@@ -54,6 +62,7 @@ fn main() -> ExitCode {
     let result = match args.command {
         Command::Read { file, repeat } => read(&file, repeat),
         Command::Info { file } => info(&file),
+        Command::Loops { file, reeb_only } => loops(&file, reeb_only),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -116,6 +125,70 @@ fn info(file: &std::path::Path) -> hantun::Result<()> {
         "analyze: {analyze:.3} s ({:.1} M triangles/s)",
         f / analyze / 1e6
     );
+    println!("peak resident: {:.0} MiB", mib(status_bytes("VmHWM:")));
+    Ok(())
+}
+
+fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
+    use hantun::{loops, reeb, topology};
+    let mut t = Instant::now();
+    let mut lap = |what: &str, n: f64| {
+        let s = t.elapsed().as_secs_f64();
+        println!("{what:<28} {s:>8.3} s  {:>7.2} M triangles/s", n / s / 1e6);
+        t = Instant::now();
+    };
+    let mesh = hantun::input::read_mesh(file)?;
+    let f = mesh.triangles.len() as f64;
+    lap("read", f);
+    let labels = topology::components(&mesh);
+    let surface = topology::surface::Surface::extract(&mesh, &labels, 0, file)?;
+    lap("components + surface", f);
+    let (order, rank) = reeb::height_order(&surface, reeb::DEFAULT_DIRECTION);
+    lap("height order", f);
+    let (graph, stats, _) = reeb::sweep::run(&surface, &order, &rank, None);
+    lap("step 1: sweep (Reeb graph)", f);
+    let cycles = loops::cycle_basis(&graph, &rank);
+    lap("step 2: cycle basis", f);
+    let initial = loops::lift(&surface, &graph, &order, &rank, &cycles);
+    lap("step 3: lift (second sweep)", f);
+    println!(
+        "genus {}, Reeb graph {} nodes {} arcs, largest level set {} edges ({:.1} sqrt(V)), multiple saddles {}",
+        surface.genus(),
+        graph.nodes.len(),
+        graph.arcs.len(),
+        stats.max_level_set,
+        stats.max_level_set as f64 / (surface.vertex_count() as f64).sqrt(),
+        stats.multi_saddles
+    );
+    let total: usize = initial
+        .lifted
+        .iter()
+        .chain(&initial.dual)
+        .map(|w| w.len())
+        .sum();
+    println!(
+        "initial loops: {} with {} edges in all",
+        2 * cycles.len(),
+        total
+    );
+    if !reeb_only {
+        let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
+        let c = loops::classify::classify(
+            &surface.positions,
+            &surface.triangles,
+            &basis,
+            cycles.len(),
+        )?;
+        lap("steps 4-5: linking + classify", f);
+        let len = |w: &[Vec<u32>]| -> f64 {
+            w.iter()
+                .map(|x| loops::walk::length(&surface.positions, x))
+                .sum()
+        };
+        let h: f64 = c.handles.iter().map(|x| len(&x.walks)).sum();
+        let tu: f64 = c.tunnels.iter().map(|x| len(&x.walks)).sum();
+        println!("handles total length {h:.4}, tunnels total length {tu:.4}");
+    }
     println!("peak resident: {:.0} MiB", mib(status_bytes("VmHWM:")));
     Ok(())
 }

@@ -1,0 +1,158 @@
+//! Output: the loops file (JSON, `hantun-loops/1`) and its views (OBJ polylines).
+//!
+//! The JSON is what pipelines read (`../shared/notes/loops-format.md`): vertex indices are
+//! 0-based input ids; a loop of one piece is `"vertices"`, one of several pieces
+//! `"cycles"`. Every number is computed without parallel reductions and printed by serde_json
+//! (shortest round-trip form), so the same input and options give a byte-identical file at
+//! any thread count. Files are written to a temporary file beside the target and renamed,
+//! so that a reader never sees half a file and an error leaves the target untouched.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+
+/// One handle or tunnel loop, in input vertex ids.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loop {
+    /// The component it belongs to.
+    pub component: u32,
+    /// Its closed walks (usually one); each lists input vertex ids, first not repeated.
+    pub cycles: Vec<Vec<u32>>,
+    /// Euclidean length in input units.
+    pub length: f64,
+    /// Whether it is one closed walk that visits no vertex twice.
+    pub simple: bool,
+}
+
+impl Serialize for Loop {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(4))?;
+        m.serialize_entry("component", &self.component)?;
+        if self.cycles.len() == 1 {
+            m.serialize_entry("vertices", &self.cycles[0])?;
+        } else {
+            m.serialize_entry("cycles", &self.cycles)?;
+        }
+        m.serialize_entry("length", &self.length)?;
+        m.serialize_entry("simple", &self.simple)?;
+        m.end()
+    }
+}
+
+/// What the loop computation did on one component.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ComponentReport {
+    /// 0-based, numbered as by [`crate::topology::components`].
+    pub component: u32,
+    /// The component's genus.
+    pub genus: u32,
+    /// Its vertices.
+    pub vertices: u64,
+    /// Its triangles.
+    pub faces: u64,
+    /// Faces that were flipped to orient the component consistently.
+    pub reoriented_faces: u64,
+    /// Nodes of the Reeb graph.
+    pub reeb_nodes: u64,
+    /// Arcs of the Reeb graph.
+    pub reeb_arcs: u64,
+    /// The largest level set the sweep held, in crossed edges.
+    pub max_level_set: u64,
+}
+
+/// The input as the loops file records it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InputSummary {
+    /// The path as given.
+    pub path: String,
+    /// Vertices in the file.
+    pub vertices: u64,
+    /// Triangles (after fan triangulation).
+    pub faces: u64,
+}
+
+/// The result of `hantun loops`: the `hantun-loops/1` document.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LoopsFile {
+    /// Always `"hantun-loops/1"`.
+    pub format: &'static str,
+    /// The input.
+    pub input: InputSummary,
+    /// The height direction of the Reeb graph (unit length).
+    pub direction: [f64; 3],
+    /// Every component, in component order.
+    pub components: Vec<ComponentReport>,
+    /// Handle loops: `genus` per component, in component order.
+    pub handles: Vec<Loop>,
+    /// Tunnel loops: `genus` per component, in component order.
+    pub tunnels: Vec<Loop>,
+    /// Things the user should know (re-oriented faces, dropped degenerate faces).
+    pub warnings: Vec<String>,
+}
+
+/// The format tag of the loops file.
+pub const FORMAT: &str = "hantun-loops/1";
+
+impl LoopsFile {
+    /// The JSON text, pretty-printed, with a final newline.
+    pub fn to_json(&self) -> Result<String> {
+        let mut s = serde_json::to_string_pretty(self)
+            .map_err(|e| Error::Internal(format!("JSON encoding: {e}")))?;
+        s.push('\n');
+        Ok(s)
+    }
+
+    /// The loops as an OBJ file over all input vertices: one `l a b` element per edge
+    /// (MeshLab reads only the first segment of a longer `l` line), grouped per loop.
+    pub fn to_obj(&self, positions: &[[f64; 3]]) -> String {
+        let mut s = String::with_capacity(positions.len() * 40);
+        s.push_str(
+            "# hantun loops: handles and tunnels as line elements over the input vertices\n",
+        );
+        for p in positions {
+            s.push_str(&format!("v {} {} {}\n", p[0], p[1], p[2]));
+        }
+        for (family, loops) in [("handle", &self.handles), ("tunnel", &self.tunnels)] {
+            for (i, l) in loops.iter().enumerate() {
+                s.push_str(&format!("g {family}_{i}\n"));
+                for c in &l.cycles {
+                    for k in 0..c.len() {
+                        s.push_str(&format!("l {} {}\n", c[k] + 1, c[(k + 1) % c.len()] + 1));
+                    }
+                }
+            }
+        }
+        s
+    }
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, flushed,
+/// then renamed over the target. `-` writes to standard output.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let err = |source: std::io::Error| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    if path.as_os_str() == "-" {
+        let mut out = std::io::stdout().lock();
+        out.write_all(bytes).map_err(err)?;
+        return out.flush().map_err(err);
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".hantun-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(err)?;
+    tmp.write_all(bytes).map_err(err)?;
+    tmp.as_file().sync_all().map_err(err)?;
+    tmp.persist(path).map_err(|e| err(e.error))?;
+    Ok(())
+}

@@ -1,0 +1,178 @@
+//! The whole computation, Steps 1 to 5, over every component of a mesh.
+//!
+//! Data flows one way: the mesh is split into components ([`crate::topology`]); each closed
+//! component is swept ([`crate::reeb`]), its Reeb graph's cycle basis lifted to loops
+//! ([`crate::loops`]), and those loops classified by linking numbers
+//! ([`crate::loops::classify`]). The result is the loops file ([`crate::output`]).
+
+use std::path::Path;
+
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::loops::{self, classify, walk};
+use crate::mesh::Mesh;
+use crate::output::{ComponentReport, InputSummary, Loop, LoopsFile, FORMAT};
+use crate::reeb::{self, sweep};
+use crate::topology::{self, surface::Surface};
+
+/// Options of the loop computation.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LoopOptions {
+    /// The height direction; `None` for [`reeb::DEFAULT_DIRECTION`].
+    pub direction: Option<[f64; 3]>,
+}
+
+/// The unit height direction for `options`.
+///
+/// # Errors
+/// [`Error::Options`] for a zero or non-finite direction.
+pub fn direction(options: &LoopOptions) -> Result<[f64; 3]> {
+    let d = options.direction.unwrap_or(reeb::DEFAULT_DIRECTION);
+    let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    if !n.is_finite() || n == 0.0 {
+        return Err(Error::Options(format!("the direction {d:?} has no length")));
+    }
+    Ok(d.map(|c| c / n))
+}
+
+/// The loops of one component, in local ids, with its report.
+struct ComponentLoops {
+    report: ComponentReport,
+    handles: Vec<Vec<Vec<u32>>>,
+    tunnels: Vec<Vec<Vec<u32>>>,
+    surface: Surface,
+}
+
+/// Finds g handle and g tunnel loops of every closed component of `mesh`.
+///
+/// `path` names the input in messages and in the result. Components are processed in
+/// parallel; the result does not depend on the number of threads.
+///
+/// # Errors
+/// An input error naming the first offending element when a component is not a closed
+/// orientable 2-manifold; [`Error::Internal`] when an invariant of the method fails (the
+/// Reeb graph's cycle count, the basis, the linking identities).
+///
+/// # Example
+/// ```
+/// use hantun::pipeline::{find_loops, LoopOptions};
+/// let shape = hantun_gen::torus(&hantun_gen::TorusParams::default());
+/// let mesh = hantun::Mesh { positions: shape.positions, triangles: shape.faces, polygons: 0 };
+/// let loops = find_loops(&mesh, "torus.ply".as_ref(), &LoopOptions::default())?;
+/// assert_eq!((loops.handles.len(), loops.tunnels.len()), (1, 1));
+/// # Ok::<(), hantun::Error>(())
+/// ```
+pub fn find_loops(mesh: &Mesh, path: &Path, options: &LoopOptions) -> Result<LoopsFile> {
+    let dir = direction(options)?;
+    let labels = topology::components(mesh);
+    let mut warnings = Vec::new();
+    let degenerate = mesh
+        .triangles
+        .iter()
+        .filter(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+        .count();
+    if degenerate > 0 {
+        warnings.push(format!(
+            "{degenerate} degenerate faces (a repeated vertex) were left out"
+        ));
+    }
+    // Validate and extract every component first, so that the first bad one is reported
+    // before any work is done.
+    let surfaces: Vec<Surface> = (0..labels.count)
+        .map(|c| Surface::extract(mesh, &labels, c, path))
+        .collect::<Result<_>>()?;
+    let results: Vec<ComponentLoops> = surfaces
+        .into_par_iter()
+        .enumerate()
+        .map(|(c, s)| component_loops(c as u32, s, dir))
+        .collect::<Result<_>>()?;
+    let mut file = LoopsFile {
+        format: FORMAT,
+        input: InputSummary {
+            path: path.display().to_string(),
+            vertices: mesh.positions.len() as u64,
+            faces: mesh.triangles.len() as u64,
+        },
+        direction: dir,
+        components: Vec::new(),
+        handles: Vec::new(),
+        tunnels: Vec::new(),
+        warnings,
+    };
+    for r in results {
+        if r.report.reoriented_faces > 0 {
+            file.warnings.push(format!(
+                "component {}: {} faces were oriented against their neighbours and were re-oriented",
+                r.report.component, r.report.reoriented_faces
+            ));
+        }
+        let to_loop = |walks: &Vec<Vec<u32>>| -> Loop {
+            let length = walks
+                .iter()
+                .map(|w| walk::length(&r.surface.positions, w))
+                .sum();
+            Loop {
+                component: r.report.component,
+                simple: walks.len() == 1 && walk::is_simple(&walks[0]),
+                cycles: walks
+                    .iter()
+                    .map(|w| w.iter().map(|&v| r.surface.global[v as usize]).collect())
+                    .collect(),
+                length,
+            }
+        };
+        file.handles.extend(r.handles.iter().map(to_loop));
+        file.tunnels.extend(r.tunnels.iter().map(to_loop));
+        file.components.push(r.report);
+    }
+    Ok(file)
+}
+
+fn component_loops(component: u32, surface: Surface, dir: [f64; 3]) -> Result<ComponentLoops> {
+    let genus = surface.genus();
+    let mut report = ComponentReport {
+        component,
+        genus,
+        vertices: surface.vertex_count() as u64,
+        faces: surface.triangles.len() as u64,
+        reoriented_faces: surface.reoriented_faces,
+        reeb_nodes: 0,
+        reeb_arcs: 0,
+        max_level_set: 0,
+    };
+    let (order, rank) = reeb::height_order(&surface, dir);
+    let (graph, stats, _) = sweep::run(&surface, &order, &rank, None);
+    report.reeb_nodes = graph.nodes.len() as u64;
+    report.reeb_arcs = graph.arcs.len() as u64;
+    report.max_level_set = stats.max_level_set as u64;
+    if graph.cycle_rank() != genus as i64 {
+        return Err(Error::Internal(format!(
+            "component {component}: the Reeb graph has {} independent cycles, the genus is {genus}",
+            graph.cycle_rank()
+        )));
+    }
+    if genus == 0 {
+        return Ok(ComponentLoops {
+            report,
+            handles: Vec::new(),
+            tunnels: Vec::new(),
+            surface,
+        });
+    }
+    let cycles = loops::cycle_basis(&graph, &rank);
+    let initial = loops::lift(&surface, &graph, &order, &rank, &cycles);
+    let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
+    let classified = classify::classify(
+        &surface.positions,
+        &surface.triangles,
+        &basis,
+        genus as usize,
+    )?;
+    Ok(ComponentLoops {
+        report,
+        handles: classified.handles.into_iter().map(|c| c.walks).collect(),
+        tunnels: classified.tunnels.into_iter().map(|c| c.walks).collect(),
+        surface,
+    })
+}
