@@ -146,19 +146,23 @@ impl Family {
         Ok(Family { pts, starts, curve })
     }
 
-    /// The segments of positive projected length, by their first point. A segment of
-    /// length zero (a piece of a curve along the direction of view) meets no segment of
-    /// the other, perturbed family, so leaving it out changes no count.
-    fn segments(&self) -> impl ParallelIterator<Item = u32> + '_ {
+    /// The segments of curve `c` of positive projected length, by their first point. A
+    /// segment of length zero (a piece of a curve along the direction of view) meets no
+    /// segment of the other, perturbed family, so leaving it out changes no count.
+    fn curve_segments(&self, c: usize) -> impl Iterator<Item = u32> + '_ {
+        let (s, e) = (self.starts[c], self.starts[c + 1]);
+        (s..e.max(s + 1) - 1).filter(move |&k| {
+            let (a, b) = (self.pts[k as usize], self.pts[k as usize + 1]);
+            (a.x, a.y) != (b.x, b.y)
+        })
+    }
+
+    /// The number of segments of positive projected length.
+    fn segment_count(&self) -> u64 {
         (0..self.starts.len() - 1)
             .into_par_iter()
-            .flat_map_iter(move |c| {
-                let (s, e) = (self.starts[c], self.starts[c + 1]);
-                (s..e.max(s + 1) - 1).filter(move |&k| {
-                    let (a, b) = (self.pts[k as usize], self.pts[k as usize + 1]);
-                    (a.x, a.y) != (b.x, b.y)
-                })
-            })
+            .map(|c| self.curve_segments(c).count() as u64)
+            .sum()
     }
 }
 
@@ -307,7 +311,7 @@ pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) ->
         Family::new(sm, SPLIT * side)?,
         Family::new(sp, SPLIT * side)?,
     );
-    let (nm, np) = (fm.segments().count() as u64, fp.segments().count() as u64);
+    let (nm, np) = (fm.segment_count(), fp.segment_count());
     let nseg = nm + np;
     if nm == 0 || np == 0 {
         let mut s = empty();
@@ -315,23 +319,51 @@ pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) ->
         return Ok(s);
     }
     const PLUS: u32 = 1 << 31;
-    let records = |f: &Family, tag: u32| -> Vec<[u32; 3]> {
-        f.segments()
-            .flat_map_iter(|k| {
-                let (a, b) = (f.pts[k as usize], f.pts[k as usize + 1]);
-                let (x0, x1) = ((a.x.min(b.x) / side) as u32, (a.x.max(b.x) / side) as u32);
-                let (y0, y1) = ((a.y.min(b.y) / side) as u32, (a.y.max(b.y) / side) as u32);
-                (x0..=x1).flat_map(move |cx| (y0..=y1).map(move |cy| [cx, cy, k | tag]))
-            })
-            .collect()
+    // The grid records of every segment, written in place into one buffer of the exact size
+    // (a parallel collect or an append would need up to twice the memory).
+    let cells_of = |a: Pt, b: Pt| {
+        let (x0, x1) = ((a.x.min(b.x) / side) as u32, (a.x.max(b.x) / side) as u32);
+        let (y0, y1) = ((a.y.min(b.y) / side) as u32, (a.y.max(b.y) / side) as u32);
+        (x0..=x1).flat_map(move |cx| (y0..=y1).map(move |cy| (cx, cy)))
     };
-    let mut entries = records(&fm, 0);
-    entries.append(&mut records(&fp, PLUS));
-    if entries.len() >= u32::MAX as usize {
+    let curves: Vec<(&Family, usize, u32)> = [(&fm, 0), (&fp, PLUS)]
+        .into_iter()
+        .flat_map(|(f, tag)| (0..f.starts.len() - 1).map(move |c| (f, c, tag)))
+        .collect();
+    let counts: Vec<usize> = curves
+        .par_iter()
+        .map(|&(f, c, _)| {
+            f.curve_segments(c)
+                .map(|k| cells_of(f.pts[k as usize], f.pts[k as usize + 1]).count())
+                .sum()
+        })
+        .collect();
+    let total: usize = counts.iter().sum();
+    if total >= u32::MAX as usize {
         return Err(Error::Internal(
             "linking: more than 2^32 grid records in one pass".into(),
         ));
     }
+    let mut entries = vec![[0u32; 3]; total];
+    let mut slices = Vec::with_capacity(curves.len());
+    let mut rest = entries.as_mut_slice();
+    for &n in &counts {
+        let (head, tail) = rest.split_at_mut(n);
+        slices.push(head);
+        rest = tail;
+    }
+    curves
+        .par_iter()
+        .zip(slices)
+        .for_each(|(&(f, c, tag), out)| {
+            let mut out = out.iter_mut();
+            for k in f.curve_segments(c) {
+                for (cx, cy) in cells_of(f.pts[k as usize], f.pts[k as usize + 1]) {
+                    *out.next().expect("counted") = [cx, cy, k | tag];
+                }
+            }
+        });
+    drop(curves);
     // Records are unique, so the sorted order is a function of the input.
     entries.par_sort_unstable();
 

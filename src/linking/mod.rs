@@ -400,10 +400,15 @@ fn pair_failure(s: &crossings::Sums, li: usize, lj: usize, expected: i64) -> Opt
 ///   O(C log C + T) for the crossings, where `T` is the number of pairs of projected
 ///   segments sharing a grid cell (about `C` when the loops are spread out, more where many
 ///   loops run on top of each other), and O(m^2) for the checks; all parallel.
-/// - memory: `V / 8` bytes, 12 bytes per corner at a walk vertex, about 80 bytes per crossed
-///   edge (both families' points and grid records), and 17 `m^2` bytes per chunk of grid
-///   cells (at most 256 MiB in all), plus the `m x m` results.
+/// - memory: `V / 8` bytes, 12 bytes per corner at a walk vertex, about 200 bytes per
+///   crossed edge at the peak (both families' pushed and snapped points and grid records;
+///   measured: 450 MB in all for 1.1M walk edges, 2.4M crossed edges), 17 `m^2` bytes per
+///   chunk of grid cells (at most 256 MiB in all), and 32 `m^2` bytes of results.
 /// - retries, rare, redo only the failing pairs' cycles.
+///
+/// Measured on 2 cores, genus-176 lattices: 540 rings of 16 edges in 0.1 s; 452 walks of
+/// 73K edges in all in 0.3 s; 700 long random walks of 1.1M edges in all, crossing each
+/// other 155M times in projection, in 10 to 20 s.
 pub fn linking_numbers(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
