@@ -2,6 +2,7 @@
 
 mod cli;
 mod gen_shapes;
+mod linking;
 mod manifest;
 mod ply_formats;
 mod util;
