@@ -3,6 +3,7 @@
 mod cli;
 mod gen_shapes;
 mod lift;
+mod linking;
 mod loops;
 mod manifest;
 mod ply_formats;
