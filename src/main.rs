@@ -32,7 +32,8 @@ enum Command {
         json: bool,
     },
     /// Compute g handle and g tunnel loops of every closed component (the paper's Steps 1
-    /// to 5) and write them as a hantun-loops/1 JSON file.
+    /// to 6: Reeb graph, lifted and dual loops, linking numbers, tightening) and write them
+    /// as a hantun-loops/1 JSON file.
     Loops {
         /// The mesh (PLY or OFF); `-` reads standard input.
         mesh: PathBuf,
@@ -52,6 +53,12 @@ enum Command {
         /// Print no summary on stderr.
         #[arg(long, short = 'q')]
         quiet: bool,
+        /// Write Step 5's loops as they are, without tightening them (Step 6).
+        #[arg(long)]
+        no_tighten: bool,
+        /// The most rounds of tightening.
+        #[arg(long, value_name = "N", default_value_t = 100)]
+        max_rounds: u32,
     },
     /// Check a loops file against its mesh, independently of the pipeline that wrote it.
     ///
@@ -98,6 +105,8 @@ fn main() -> ExitCode {
             direction,
             threads,
             quiet,
+            no_tighten,
+            max_rounds,
         } => cli::loops(cli::LoopsArgs {
             mesh,
             output,
@@ -105,6 +114,8 @@ fn main() -> ExitCode {
             direction,
             threads,
             quiet,
+            no_tighten,
+            max_rounds,
         }),
         Command::Verify { mesh, loops, json } => {
             cli::verify::run(&mesh, &loops, json).and_then(|passed| {

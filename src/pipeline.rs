@@ -9,18 +9,31 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
+use crate::annotation::Annotation;
 use crate::error::{Error, Result};
 use crate::loops::{self, classify, walk};
 use crate::mesh::Mesh;
 use crate::output::{ComponentReport, InputSummary, Loop, LoopsFile, FORMAT};
 use crate::reeb::{self, sweep};
+use crate::tighten::{self, TightenOptions};
 use crate::topology::{self, surface::Surface};
 
 /// Options of the loop computation.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct LoopOptions {
     /// The height direction; `None` for [`reeb::DEFAULT_DIRECTION`].
     pub direction: Option<[f64; 3]>,
+    /// Tighten the loops (Step 6); `None` writes Step 5's loops.
+    pub tighten: Option<TightenOptions>,
+}
+
+impl Default for LoopOptions {
+    fn default() -> Self {
+        LoopOptions {
+            direction: None,
+            tighten: Some(TightenOptions::default()),
+        }
+    }
 }
 
 /// The unit height direction for `options`.
@@ -85,7 +98,7 @@ pub fn find_loops(mesh: &Mesh, path: &Path, options: &LoopOptions) -> Result<Loo
     let results: Vec<ComponentLoops> = surfaces
         .into_par_iter()
         .enumerate()
-        .map(|(c, s)| component_loops(c as u32, s, dir))
+        .map(|(c, s)| component_loops(c as u32, s, dir, options.tighten.as_ref()))
         .collect::<Result<_>>()?;
     let mut file = LoopsFile {
         format: FORMAT,
@@ -129,7 +142,12 @@ pub fn find_loops(mesh: &Mesh, path: &Path, options: &LoopOptions) -> Result<Loo
     Ok(file)
 }
 
-fn component_loops(component: u32, surface: Surface, dir: [f64; 3]) -> Result<ComponentLoops> {
+fn component_loops(
+    component: u32,
+    surface: Surface,
+    dir: [f64; 3],
+    tighten_options: Option<&TightenOptions>,
+) -> Result<ComponentLoops> {
     let genus = surface.genus();
     let mut report = ComponentReport {
         component,
@@ -140,6 +158,7 @@ fn component_loops(component: u32, surface: Surface, dir: [f64; 3]) -> Result<Co
         reeb_nodes: 0,
         reeb_arcs: 0,
         max_level_set: 0,
+        tighten_rounds: 0,
     };
     let (order, rank) = reeb::height_order(&surface, dir);
     let (graph, stats, _) = sweep::run(&surface, &order, &rank, None);
@@ -169,10 +188,29 @@ fn component_loops(component: u32, surface: Surface, dir: [f64; 3]) -> Result<Co
         &basis,
         genus as usize,
     )?;
+    let mut handles: Vec<Vec<Vec<u32>>> = classified.handles.into_iter().map(|c| c.walks).collect();
+    let mut tunnels: Vec<Vec<Vec<u32>>> = classified.tunnels.into_iter().map(|c| c.walks).collect();
+    if let Some(options) = tighten_options {
+        // Step 6. Round 1 grows trees at the saddles p_i and at each loop's lowest point.
+        let ann = Annotation::new(surface.vertex_count(), &surface.triangles);
+        let lowest = |l: &Vec<Vec<u32>>| {
+            l.iter()
+                .flatten()
+                .copied()
+                .min_by_key(|&v| rank[v as usize])
+        };
+        for family in [&mut handles, &mut tunnels] {
+            let mut seeds = initial.saddles.clone();
+            seeds.extend(family.iter().filter_map(lowest));
+            let t = tighten::tighten(&surface, &ann, family, &seeds, options);
+            report.tighten_rounds = report.tighten_rounds.max(t.rounds);
+            *family = t.loops;
+        }
+    }
     Ok(ComponentLoops {
         report,
-        handles: classified.handles.into_iter().map(|c| c.walks).collect(),
-        tunnels: classified.tunnels.into_iter().map(|c| c.walks).collect(),
+        handles,
+        tunnels,
         surface,
     })
 }

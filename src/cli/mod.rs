@@ -163,6 +163,8 @@ pub struct LoopsArgs {
     pub direction: Option<[f64; 3]>,
     pub threads: Option<usize>,
     pub quiet: bool,
+    pub no_tighten: bool,
+    pub max_rounds: u32,
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -200,6 +202,10 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     let mesh = input::read_mesh(&args.mesh)?;
     let options = hantun::pipeline::LoopOptions {
         direction: args.direction,
+        tighten: (!args.no_tighten).then(|| hantun::tighten::TightenOptions {
+            max_rounds: args.max_rounds,
+            ..Default::default()
+        }),
     };
     let result = hantun::pipeline::find_loops(&mesh, &args.mesh, &options)?;
     // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.

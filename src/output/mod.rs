@@ -62,6 +62,8 @@ pub struct ComponentReport {
     pub reeb_arcs: u64,
     /// The largest level set the sweep held, in crossed edges.
     pub max_level_set: u64,
+    /// Rounds of tightening run (the larger of the two families); 0 without tightening.
+    pub tighten_rounds: u32,
 }
 
 /// The input as the loops file records it.

@@ -21,6 +21,7 @@ use std::collections::{BinaryHeap, HashMap};
 use rayon::prelude::*;
 
 use crate::annotation::Annotation;
+use crate::linking::z2;
 use crate::loops::walk;
 use crate::topology::surface::Surface;
 
@@ -31,6 +32,10 @@ pub struct TightenOptions {
     pub max_rounds: u32,
     /// Stop when a round shortens the total by less than this fraction.
     pub tolerance: f64,
+    /// Base points taken on each current loop for the next round (the paper takes 2).
+    pub base_points_per_loop: usize,
+    /// Roots spread over the whole surface, used in every round.
+    pub spread_points: usize,
 }
 
 impl Default for TightenOptions {
@@ -38,6 +43,11 @@ impl Default for TightenOptions {
         TightenOptions {
             max_rounds: 100,
             tolerance: 1e-9,
+            // Measured on the shared meshes (docs/benchmarks.md): 2 per loop and no spread
+            // roots, as in the paper, leave handles up to 1.3x longer than the original
+            // program's best run; 8 and 256 beat it on every mesh.
+            base_points_per_loop: 8,
+            spread_points: 256,
         }
     }
 }
@@ -94,11 +104,6 @@ impl Echelon {
         self.rows.push((p, y));
         true
     }
-    fn contains(&self, x: &[u64]) -> bool {
-        let mut y = x.to_vec();
-        self.reduce(&mut y);
-        y.iter().all(|&w| w == 0)
-    }
 }
 
 fn edge_length(s: &Surface, u: u32, v: u32) -> f64 {
@@ -154,118 +159,238 @@ impl Ord for Queued {
     }
 }
 
-/// A shortest-path tree from `root`, up to `radius`, with path annotations.
-struct Tree {
-    /// Settled vertices in order of distance.
-    settled: Vec<u32>,
-    dist: HashMap<u32, f64>,
-    parent: HashMap<u32, u32>,
-    class: HashMap<u32, Vec<u64>>,
+/// The linear test "is this class in the family's span S": the g functionals that vanish on
+/// S, applied to every edge's annotation once, so that a candidate's test is a XOR of three
+/// short vectors instead of an elimination.
+struct Projection {
+    /// Words per projected vector.
+    words: usize,
+    /// Per edge of the annotation: its projection.
+    edge: Vec<u64>,
 }
 
-fn grow(s: &Surface, ann: &Annotation, root: u32, radius: f64) -> Tree {
-    let mut dist: HashMap<u32, f64> = HashMap::new();
-    let mut parent: HashMap<u32, u32> = HashMap::new();
-    let mut class: HashMap<u32, Vec<u64>> = HashMap::new();
-    let mut settled = Vec::new();
-    let mut done: HashMap<u32, ()> = HashMap::new();
-    let mut heap = BinaryHeap::new();
-    dist.insert(root, 0.0);
-    heap.push(Queued(0.0, root));
-    while let Some(Queued(d, x)) = heap.pop() {
-        if done.contains_key(&x) || d > dist[&x] {
-            continue;
-        }
-        if d > radius {
-            break;
-        }
-        done.insert(x, ());
-        settled.push(x);
-        let c = match parent.get(&x) {
-            None => vec![0u64; ann.words()],
-            Some(&p) => {
-                let mut c = class[&p].clone();
-                xor(&mut c, ann.edge_class(p, x).expect("tree edges are edges"));
-                c
+impl Projection {
+    fn new(ann: &Annotation, span: &Echelon, g: usize) -> Projection {
+        let n = 2 * ann.genus();
+        let rows: Vec<z2::BitVec> = span
+            .rows
+            .iter()
+            .map(|(_, r)| {
+                z2::BitVec::from_ones(n, (0..n).filter(|&b| r[b / 64] >> (b % 64) & 1 == 1))
+            })
+            .collect();
+        // Functionals f with s . f = 0 for every s in S: the kernel of the g x 2g matrix.
+        let s = z2::BitMatrix::from_rows(n, rows);
+        let functionals = z2::left_kernel(&s.transpose());
+        debug_assert_eq!(functionals.len(), n - g);
+        let words = functionals.len().div_ceil(64).max(1);
+        let fs: Vec<&[u64]> = functionals.iter().map(|f| f.words()).collect();
+        let edge: Vec<u64> = (0..ann.edge_count())
+            .into_par_iter()
+            .flat_map_iter(|e| {
+                let a = ann.class_of(e);
+                let mut out = vec![0u64; words];
+                if a.iter().any(|&w| w != 0) {
+                    for (k, f) in fs.iter().enumerate() {
+                        let parity = a
+                            .iter()
+                            .zip(f.iter())
+                            .map(|(x, y)| (x & y).count_ones())
+                            .sum::<u32>()
+                            & 1;
+                        out[k / 64] |= (parity as u64) << (k % 64);
+                    }
+                }
+                out
+            })
+            .collect();
+        Projection { words, edge }
+    }
+}
+
+/// Per half-edge of the surface: its annotation edge id and its length, looked up once so
+/// that the inner loops of the trees do no search and no square root.
+struct Graph {
+    edge: Vec<u32>,
+    length: Vec<f64>,
+}
+
+impl Graph {
+    fn new(s: &Surface, ann: &Annotation) -> Graph {
+        let n = s.vertex_count() as u32;
+        let mut edge = vec![0u32; s.link.len()];
+        let mut length = vec![0f64; s.link.len()];
+        for x in 0..n {
+            for h in s.half_edges(x) {
+                let y = s.link[h as usize];
+                edge[h as usize] = ann.edge_id(x, y).expect("surface edges are annotated") as u32;
+                length[h as usize] = edge_length(s, x, y);
             }
-        };
-        class.insert(x, c);
-        for &y in s.neighbours(x) {
-            if done.contains_key(&y) {
+        }
+        Graph { edge, length }
+    }
+}
+
+/// Scratch arrays of one shortest-path tree, reused across trees of a thread; only the
+/// entries of `touched` are valid and reset.
+struct Scratch {
+    dist: Vec<f64>,
+    parent: Vec<u32>,
+    /// The annotation edge from the parent.
+    parent_edge: Vec<u32>,
+    done: Vec<bool>,
+    /// Full class of the tree path to each vertex.
+    class: Vec<u64>,
+    /// Projected class of the tree path to each vertex.
+    proj: Vec<u64>,
+    touched: Vec<u32>,
+    settled: Vec<u32>,
+}
+
+impl Scratch {
+    fn new(n: usize, words: usize, pwords: usize) -> Self {
+        Scratch {
+            dist: vec![f64::INFINITY; n],
+            parent: vec![u32::MAX; n],
+            parent_edge: vec![0; n],
+            done: vec![false; n],
+            class: vec![0; n * words],
+            proj: vec![0; n * pwords],
+            touched: Vec::new(),
+            settled: Vec::new(),
+        }
+    }
+
+    fn reset(&mut self) {
+        for &v in &self.touched {
+            self.dist[v as usize] = f64::INFINITY;
+            self.parent[v as usize] = u32::MAX;
+            self.done[v as usize] = false;
+        }
+        self.touched.clear();
+        self.settled.clear();
+    }
+
+    /// Grows the shortest-path tree from `root` up to `radius` (ties by vertex id, and of
+    /// equal paths by the smaller parent, so the tree depends on the input alone).
+    fn grow(
+        &mut self,
+        s: &Surface,
+        gr: &Graph,
+        ann: &Annotation,
+        proj: &Projection,
+        root: u32,
+        radius: f64,
+    ) {
+        self.reset();
+        let (w, pw) = (ann.words(), proj.words);
+        let mut heap = BinaryHeap::new();
+        self.dist[root as usize] = 0.0;
+        self.touched.push(root);
+        heap.push(Queued(0.0, root));
+        while let Some(Queued(d, x)) = heap.pop() {
+            let xi = x as usize;
+            if self.done[xi] || d > self.dist[xi] {
                 continue;
             }
-            let nd = d + edge_length(s, x, y);
-            let better = match dist.get(&y) {
-                None => true,
-                // Ties by the parent's id, so the tree is a function of the input alone.
-                Some(&old) => nd < old || (nd == old && x < parent[&y]),
-            };
-            if better {
-                dist.insert(y, nd);
-                parent.insert(y, x);
-                heap.push(Queued(nd, y));
+            if d > radius {
+                break;
+            }
+            self.done[xi] = true;
+            self.settled.push(x);
+            let p = self.parent[xi];
+            if p == u32::MAX {
+                self.class[xi * w..(xi + 1) * w].fill(0);
+                self.proj[xi * pw..(xi + 1) * pw].fill(0);
+            } else {
+                let e = self.parent_edge[xi] as usize;
+                let pi = p as usize;
+                for k in 0..w {
+                    self.class[xi * w + k] = self.class[pi * w + k] ^ ann.class_of(e)[k];
+                }
+                for k in 0..pw {
+                    self.proj[xi * pw + k] = self.proj[pi * pw + k] ^ proj.edge[e * pw + k];
+                }
+            }
+            for h in s.half_edges(x) {
+                let y = s.link[h as usize];
+                let yi = y as usize;
+                if self.done[yi] {
+                    continue;
+                }
+                let nd = d + gr.length[h as usize];
+                let old = self.dist[yi];
+                if nd < old || (nd == old && x < self.parent[yi]) {
+                    if old == f64::INFINITY {
+                        self.touched.push(y);
+                    }
+                    self.dist[yi] = nd;
+                    self.parent[yi] = x;
+                    self.parent_edge[yi] = gr.edge[h as usize];
+                    heap.push(Queued(nd, y));
+                }
             }
         }
     }
-    Tree {
-        settled,
-        dist,
-        parent,
-        class,
+
+    /// The tree path from `x` up to the root, `x` first.
+    fn path_to_root(&self, mut x: u32) -> Vec<u32> {
+        let mut p = vec![x];
+        while self.parent[x as usize] != u32::MAX {
+            x = self.parent[x as usize];
+            p.push(x);
+        }
+        p
     }
 }
 
-/// The tree path from `x` up to the root, `x` first.
-fn path_to_root(t: &Tree, mut x: u32) -> Vec<u32> {
-    let mut p = vec![x];
-    while let Some(&y) = t.parent.get(&x) {
-        p.push(y);
-        x = y;
-    }
-    p
-}
-
-/// The shortest canonical candidates of each class of `span` from the tree at `root`.
+/// The shortest canonical candidate of each class of the span, from the tree at `root`.
 fn candidates(
     s: &Surface,
+    gr: &Graph,
     ann: &Annotation,
-    span: &Echelon,
+    proj: &Projection,
+    t: &mut Scratch,
     root: u32,
     limit: f64,
 ) -> Vec<Candidate> {
-    let t = grow(s, ann, root, limit / 2.0);
+    t.grow(s, gr, ann, proj, root, limit / 2.0);
+    let (w, pw) = (ann.words(), proj.words);
     let mut best: HashMap<Vec<u64>, Candidate> = HashMap::new();
     for &u in &t.settled {
-        let du = t.dist[&u];
-        for &v in s.neighbours(u) {
-            if v <= u || !t.class.contains_key(&v) {
+        let (ui, du) = (u as usize, t.dist[u as usize]);
+        for h in s.half_edges(u) {
+            let v = s.link[h as usize];
+            let vi = v as usize;
+            if v <= u || !t.done[vi] || t.parent[vi] == u || t.parent[ui] == v {
                 continue;
             }
-            if t.parent.get(&v) == Some(&u) || t.parent.get(&u) == Some(&v) {
-                continue;
-            }
-            let length = du + edge_length(s, u, v) + t.dist[&v];
+            let length = du + gr.length[h as usize] + t.dist[vi];
             if length >= limit {
                 continue;
             }
-            let mut c = t.class[&u].clone();
-            xor(&mut c, &t.class[&v]);
-            xor(
-                &mut c,
-                ann.edge_class(u, v).expect("neighbours share an edge"),
-            );
-            if c.iter().all(|&w| w == 0) || !span.contains(&c) {
+            let e = gr.edge[h as usize] as usize;
+            // In the span iff the projection vanishes.
+            if (0..pw)
+                .any(|k| t.proj[ui * pw + k] ^ t.proj[vi * pw + k] ^ proj.edge[e * pw + k] != 0)
+            {
+                continue;
+            }
+            let c: Vec<u64> = (0..w)
+                .map(|k| t.class[ui * w + k] ^ t.class[vi * w + k] ^ ann.class_of(e)[k])
+                .collect();
+            if c.iter().all(|&x| x == 0) {
                 continue;
             }
             let cand = Candidate {
                 length,
                 key: (root, u, v),
-                class: c.clone(),
+                class: c,
             };
-            match best.get(&c) {
+            match best.get(&cand.class) {
                 Some(b) if b.cmp(&cand) != Ordering::Greater => {}
                 _ => {
-                    best.insert(c, cand);
+                    best.insert(cand.class.clone(), cand);
                 }
             }
         }
@@ -276,28 +401,69 @@ fn candidates(
 }
 
 /// Builds the closed walk of canonical candidate `(root, u, v)`.
-fn materialize(s: &Surface, ann: &Annotation, root: u32, u: u32, v: u32, limit: f64) -> Vec<u32> {
-    let t = grow(s, ann, root, limit / 2.0);
-    let mut w = path_to_root(&t, u);
+fn materialize(
+    s: &Surface,
+    gr: &Graph,
+    ann: &Annotation,
+    proj: &Projection,
+    t: &mut Scratch,
+    key: (u32, u32, u32),
+    limit: f64,
+) -> Vec<u32> {
+    let (root, u, v) = key;
+    t.grow(s, gr, ann, proj, root, limit / 2.0);
+    let mut w = t.path_to_root(u);
     w.reverse(); // root .. u
-    let back = path_to_root(&t, v); // v .. root
+    let back = t.path_to_root(v); // v .. root
     w.extend(&back[..back.len() - 1]);
     walk::reduce(w)
 }
 
-/// Base points for the next round: two vertices of each loop, spread along it, shifted a
-/// little each round so that new trees are tried.
-fn base_points(family: &[Walks], round: u32) -> Vec<u32> {
+/// Base points for the next round: up to `per_loop` vertices of each loop, evenly spread
+/// along it and shifted a little each round so that new trees are tried.
+fn base_points(family: &[Walks], round: u32, per_loop: usize) -> Vec<u32> {
     let mut points = Vec::new();
     for l in family {
-        let w = &l[0];
-        let n = w.len();
-        let phase = (round as usize * 7) % n.max(1);
-        points.push(w[phase % n]);
-        points.push(w[(phase + n / 2) % n]);
+        for w in l {
+            let n = w.len();
+            let k = per_loop.min(n).max(1);
+            let phase = round as usize % n.max(1);
+            for i in 0..k {
+                points.push(w[(phase + i * n / k) % n]);
+            }
+        }
     }
     points.sort_unstable();
     points.dedup();
+    points
+}
+
+/// `k` vertices spread over the surface by farthest-point sampling (Euclidean, from vertex
+/// 0): roots for trees away from the current loops, where a shorter loop of the same classes
+/// may lie that no tree on the current loops can reach.
+fn spread_points(s: &Surface, k: usize) -> Vec<u32> {
+    let n = s.vertex_count();
+    if n == 0 || k == 0 {
+        return Vec::new();
+    }
+    let d2 = |a: [f64; 3], b: [f64; 3]| {
+        (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
+    };
+    let mut nearest = vec![f64::INFINITY; n];
+    let mut points = Vec::with_capacity(k);
+    let mut next = 0u32;
+    for _ in 0..k.min(n) {
+        points.push(next);
+        let p = s.positions[next as usize];
+        let mut far = (0.0, 0u32);
+        for (v, d) in nearest.iter_mut().enumerate() {
+            *d = d.min(d2(p, s.positions[v]));
+            if *d > far.0 {
+                far = (*d, v as u32);
+            }
+        }
+        next = far.1;
+    }
     points
 }
 
@@ -323,13 +489,42 @@ pub fn tighten(
     let before: f64 = current.iter().map(|l| walks_length(s, l)).sum();
     let mut total = before;
     let mut rounds = 0;
-    let mut points: Vec<u32> = seeds.to_vec();
-    points.sort_unstable();
-    points.dedup();
+    let proj = Projection::new(ann, &span, g);
+    let (n, w, pw) = (s.vertex_count(), ann.words(), proj.words);
+    let mut scratch = Scratch::new(n, w, pw);
+    let gr = Graph::new(s, ann);
+    // Every tree is grown once: a root's candidates do not change from round to round except
+    // that the limit shrinks, so the best candidate of each class found so far is pooled.
+    let mut pool: HashMap<Vec<u64>, Candidate> = HashMap::new();
+    let mut used = vec![false; n];
+    let mut pending: Vec<u32> = seeds.to_vec();
+    // Roots spread over the surface join in round 2, once round 1 has shortened the limit.
+    let mut spread = Some(spread_points(s, options.spread_points));
     while rounds < options.max_rounds {
         rounds += 1;
         let lengths: Vec<f64> = current.iter().map(|l| walks_length(s, l)).collect();
         let limit = lengths.iter().cloned().fold(0.0, f64::max) * (1.0 + 1e-12);
+        pending.sort_unstable();
+        pending.dedup();
+        let roots: Vec<u32> = pending.drain(..).filter(|&p| !used[p as usize]).collect();
+        for &p in &roots {
+            used[p as usize] = true;
+        }
+        let found: Vec<Vec<Candidate>> = roots
+            .par_iter()
+            .map_init(
+                || Scratch::new(n, w, pw),
+                |t, &p| candidates(s, &gr, ann, &proj, t, p, limit),
+            )
+            .collect();
+        for c in found.into_iter().flatten() {
+            match pool.get(&c.class) {
+                Some(b) if b.cmp(&c) != Ordering::Greater => {}
+                _ => {
+                    pool.insert(c.class.clone(), c);
+                }
+            }
+        }
         let mut all: Vec<Candidate> = current
             .iter()
             .enumerate()
@@ -339,11 +534,7 @@ pub fn tighten(
                 class: walks_class(ann, l),
             })
             .collect();
-        let found: Vec<Vec<Candidate>> = points
-            .par_iter()
-            .map(|&p| candidates(s, ann, &span, p, limit))
-            .collect();
-        all.extend(found.into_iter().flatten());
+        all.extend(pool.values().filter(|c| c.length < limit).cloned());
         all.sort_by(|a, b| a.cmp(b));
         let mut chosen = Echelon::default();
         let mut next: Vec<(Candidate, Walks)> = Vec::new();
@@ -352,21 +543,34 @@ pub fn tighten(
                 break;
             }
             if chosen.insert(&c.class) {
-                let w = if c.key.0 == u32::MAX {
+                let walks = if c.key.0 == u32::MAX {
                     current[c.key.1 as usize].clone()
                 } else {
-                    vec![materialize(s, ann, c.key.0, c.key.1, c.key.2, limit)]
+                    vec![materialize(
+                        s,
+                        &gr,
+                        ann,
+                        &proj,
+                        &mut scratch,
+                        c.key,
+                        c.length * 2.0,
+                    )]
                 };
-                next.push((c, w));
+                next.push((c, walks));
             }
         }
         let new_total: f64 = next.iter().map(|(_, w)| walks_length(s, w)).sum();
-        if next.len() < g || new_total >= total * (1.0 - options.tolerance) {
+        let improved = next.len() == g && new_total < total * (1.0 - options.tolerance);
+        if improved {
+            total = new_total;
+            current = next.into_iter().map(|(_, w)| w).collect();
+            pending = base_points(&current, rounds, options.base_points_per_loop);
+        }
+        if let Some(sp) = spread.take() {
+            pending.extend(sp);
+        } else if !improved {
             break;
         }
-        total = new_total;
-        current = next.into_iter().map(|(_, w)| w).collect();
-        points = base_points(&current, rounds);
     }
     current.sort_by(|a, b| walks_length(s, a).total_cmp(&walks_length(s, b)));
     Tightened {

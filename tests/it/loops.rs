@@ -105,13 +105,55 @@ fn variants(name: &str, s: Shape) -> Vec<(String, Shape)> {
 }
 
 fn run_all(shapes: Vec<(String, Shape)>) {
+    let sum = |l: &[Loop]| l.iter().map(|x| x.length).sum::<f64>();
     for (name, s) in shapes {
-        for dir in [None, Some([0.0, 0.0, 1.0])] {
-            let r = find_loops(&mesh_of(&s), name.as_ref(), &LoopOptions { direction: dir })
+        let mesh = mesh_of(&s);
+        // Tightened and Step 5's loops along the default direction, Step 5's along another.
+        let step5 = |direction| LoopOptions {
+            direction,
+            tighten: None,
+        };
+        let mut results = Vec::new();
+        for options in [
+            LoopOptions::default(),
+            step5(None),
+            step5(Some([0.0, 0.0, 1.0])),
+        ] {
+            let r = find_loops(&mesh, name.as_ref(), &options)
                 .unwrap_or_else(|e| panic!("{name}: {e}"));
-            check_against_cores(&format!("{name} {dir:?}"), &s, &r);
+            check_against_cores(&format!("{name} {options:?}"), &s, &r);
+            results.push(r);
         }
+        // Tightening never lengthens a family.
+        assert!(
+            sum(&results[0].handles) <= sum(&results[1].handles) + 1e-9,
+            "{name}: handles got longer"
+        );
+        assert!(
+            sum(&results[0].tunnels) <= sum(&results[1].tunnels) + 1e-9,
+            "{name}: tunnels got longer"
+        );
     }
+}
+
+#[test]
+fn torus_loops_are_within_one_percent_of_the_meridian_and_the_inner_longitude() {
+    let p = TorusParams::default();
+    let s = hantun_gen::torus(&p);
+    let r = find_loops(&mesh_of(&s), "torus".as_ref(), &LoopOptions::default()).unwrap();
+    let meridian = p.nv as f64 * 2.0 * p.minor * (std::f64::consts::PI / p.nv as f64).sin();
+    let inner =
+        p.nu as f64 * 2.0 * (p.major - p.minor) * (std::f64::consts::PI / p.nu as f64).sin();
+    let (h, t) = (r.handles[0].length, r.tunnels[0].length);
+    assert!(
+        (h - meridian).abs() <= 0.01 * meridian,
+        "handle {h} vs meridian {meridian}"
+    );
+    assert!(
+        (t - inner).abs() <= 0.01 * inner,
+        "tunnel {t} vs inner longitude {inner}"
+    );
+    assert!(r.handles[0].simple && r.tunnels[0].simple);
 }
 
 #[test]
@@ -283,5 +325,51 @@ fn open_and_non_manifold_meshes_are_refused_with_exit_2() {
         let err = String::from_utf8_lossy(&r.stderr);
         assert!(err.contains(name) && err.contains(words), "{name}: {err}");
         assert!(!target.exists(), "{name}: no output on error");
+    }
+}
+
+/// Voxel plates have known optimal loops: a bar's cross-section (handle) and a hole's
+/// perimeter (tunnel). The tightened families must be within 5% of the optimal totals (the
+/// original program is 23% and 28% over on tunnels at genus 25 and 64).
+#[test]
+fn voxel_plates_tighten_to_near_optimal_families() {
+    for k in [3, 5, 8] {
+        let p = hantun_gen::VoxPlateParams {
+            k,
+            ..Default::default()
+        };
+        for jitter in [0.0, 0.02] {
+            let mut s = hantun_gen::voxplate(&p);
+            if jitter > 0.0 {
+                s.add_noise(jitter, 9);
+            }
+            let name = format!("voxplate k={k} jitter {jitter}");
+            let r = find_loops(&mesh_of(&s), name.as_ref(), &LoopOptions::default()).unwrap();
+            check_against_cores(&name, &s, &r);
+            let h: f64 = r.handles.iter().map(|l| l.length).sum();
+            let t: f64 = r.tunnels.iter().map(|l| l.length).sum();
+            // Jitter changes lengths by a few percent at most; compare with the plain optima.
+            let slack = if jitter > 0.0 { 1.05 * 1.03 } else { 1.05 };
+            eprintln!(
+                "{name}: handles {h} (optimal {}), tunnels {t} (optimal {})",
+                p.optimal_handle_total(),
+                p.optimal_tunnel_total()
+            );
+            assert!(
+                h <= slack * p.optimal_handle_total(),
+                "{name}: handles {h} vs {}",
+                p.optimal_handle_total()
+            );
+            assert!(
+                t <= slack * p.optimal_tunnel_total(),
+                "{name}: tunnels {t} vs {}",
+                p.optimal_tunnel_total()
+            );
+            if jitter == 0.0 {
+                assert!(
+                    h >= p.optimal_handle_total() - 1e-9 && t >= p.optimal_tunnel_total() - 1e-9
+                );
+            }
+        }
     }
 }

@@ -6,14 +6,17 @@
 //! least two of its three coordinates are on grid: nodes (three on grid) are
 //! `t^3` cubes, and beams (two on grid) join neighbouring nodes with a `t x t`
 //! cross section. The extent is `a*s + t` voxels along x (likewise `b`, `c`),
-//! so the last node is complete. For the plate `c = 0`: z spans `[0, t)`,
-//! always on grid, so the plate is the lattice's `c = 0` case and gets
-//! `a x b` square holes of `(s-t)^2` voxels.
+//! so the last node is complete. For `c = 0` (a single layer) z spans
+//! `[0, d)` and every z layer counts as on grid: the plate is the lattice's
+//! `c = 0` case with depth `d = t` and gets `a x b` square holes of `(s-t)^2`
+//! voxels; the voxel plate ([`crate::voxplate`]) is the same with any depth
+//! `d >= 1`.
 //!
 //! The surface is the set of voxel faces between a solid and an empty voxel,
 //! each split into two triangles, oriented outward, with vertices at the
-//! shared lattice points. Positions are scaled by `1/s`, so nodes are 1 unit
-//! apart.
+//! shared lattice points. Positions are divided by a unit of `u` voxels:
+//! `u = s` for [`plate`] and [`lattice`], so nodes are 1 unit apart, and
+//! `u = 1` for the voxel plate, so mesh units are voxels.
 //!
 //! # Why the surface is a closed 2-manifold
 //!
@@ -33,10 +36,11 @@
 //! connected through `111`, and empty = `{000, 100, 010, 001}`, connected
 //! through `000`. Outside the extent every voxel is empty; the first and last
 //! voxel layers along each axis are on grid in that axis (`0 mod s < t` and
-//! `(a*s + t - 1) mod s = t - 1 < t`), so the in-range part of a block at the
-//! border is an OR pattern (or smaller), which is connected, and the empty
-//! part is connected through the out-of-range layer. Hence every edge lies on
-//! exactly two faces and every vertex link is one cycle; the tests check it.
+//! `(a*s + t - 1) mod s = t - 1 < t`; along z for `c = 0`, every layer), so
+//! the in-range part of a block at the border is an OR pattern (or smaller),
+//! which is connected, and the empty part is connected through the
+//! out-of-range layer. Hence every edge lies on exactly two faces and every
+//! vertex link is one cycle; the tests check it.
 //!
 //! # Counts and genus
 //!
@@ -44,7 +48,10 @@
 //! union of `V` node cubes and `E` beams meeting face to face, so the surface
 //! has exactly `Q = 4 E t (s - t) + (6V - 2E) t^2` quads, `2Q` triangles,
 //! `Q + 2 - 2g` vertices, and genus `g = E - V + 1` (the solid is a
-//! thickened connected graph, a handlebody).
+//! thickened connected graph, a handlebody). A single layer of depth `d` has
+//! the footprint's area `V t^2 + E t (s - t)` twice (top and bottom) plus `d`
+//! times its perimeter `2E (s - t) + (4V - 2E) t`, which for `d = t` is the
+//! same `Q`.
 //!
 //! # Core curves
 //!
@@ -52,13 +59,16 @@
 //! the plane `z = 0` and the x-edges on the line `y = z = 0`. For the k-th
 //! non-tree edge (x-edges off that line, then y-edges off that plane),
 //! `interior[k]` is its fundamental cycle through the node centres (beam
-//! centerlines, `t/2` voxels from every face), and `exterior[k]` a square of
-//! half-size `s/2` voxels around the midpoint of that beam, in the plane
-//! perpendicular to it. That plane cuts only beams parallel to the edge, each a
-//! `t x t` square; the loop passes `(s - t)/2 >= 1` voxel from its own beam and
-//! from its neighbours, so it is outside the solid and bounds a disk crossed by
-//! that beam alone. Fundamental cycle `i` uses non-tree edge `j` iff `i = j`,
-//! hence `Lk(interior[i], exterior[j]) = δ_ij` (squares are oriented for +1).
+//! centerlines, `t/2` voxels from every face, `d/2` from the top and bottom of
+//! a single layer), and `exterior[k]` a square (a rectangle for `d != t`)
+//! around the midpoint of that beam, in the plane perpendicular to it, whose
+//! half-size along each axis is half the beam's extent plus `(s - t)/2`
+//! voxels (`s/2` for `d = t`). That plane cuts only beams parallel to the
+//! edge, each a `t x t` (or `t x d`) rectangle; the loop passes `(s - t)/2 >= 1`
+//! voxel from its own beam and from its neighbours, so it is outside the solid
+//! and bounds a disk crossed by that beam alone. Fundamental cycle `i` uses
+//! non-tree edge `j` iff `i = j`, hence `Lk(interior[i], exterior[j]) = δ_ij`
+//! (squares are oriented for +1).
 //!
 //! # Performance
 //!
@@ -97,7 +107,7 @@ impl Default for GridParams {
 
 /// Upper bound on the lattice points of one z plane: the generator keeps two
 /// planes of `u32` vertex ids, 2 x 256 MiB at this bound.
-const MAX_PLANE_POINTS: u64 = 1 << 26;
+pub(crate) const MAX_PLANE_POINTS: u64 = 1 << 26;
 
 impl GridParams {
     /// Default node spacing in voxels.
@@ -226,6 +236,14 @@ pub fn plate(p: &GridParams) -> Shape {
     grid_shape("plate", &GridParams { c: 0, ..*p })
 }
 
+/// Validates `p` (panicking on failure) and meshes it with nodes 1 unit apart.
+fn grid_shape(name: &str, p: &GridParams) -> Shape {
+    if let Err(e) = p.validate() {
+        panic!("{e}");
+    }
+    mesh(name, &Voxels::of_grid(p))
+}
+
 /// An `a x b x c` lattice of square beams, genus `E - V + 1` of the grid
 /// graph (4 x 4 x 4: 176; 3 x 3 x 3: 81; 2 x 2 x 2: 28).
 ///
@@ -276,18 +294,79 @@ impl Mesher {
     }
 }
 
-fn grid_shape(name: &str, p: &GridParams) -> Shape {
-    if let Err(e) = p.validate() {
-        panic!("{e}");
+/// The voxel set meshed by [`mesh`]: a grid, the depth of a single layer, and
+/// the output unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Voxels {
+    /// The grid; the caller has validated the whole voxel set.
+    pub(crate) grid: GridParams,
+    /// Extent along z, in voxels, when `grid.c == 0` (every layer is then on
+    /// grid); ignored otherwise.
+    pub(crate) depth: u32,
+    /// Voxels per mesh unit: positions and cores are divided by it.
+    pub(crate) unit: u32,
+}
+
+impl Voxels {
+    /// The voxels of [`plate`] and [`lattice`]: depth `t`, unit `s`.
+    fn of_grid(p: &GridParams) -> Self {
+        Voxels {
+            grid: *p,
+            depth: p.thickness,
+            unit: p.spacing,
+        }
     }
+
+    /// Extent of a node along z, in voxels: `t`, or the depth of a single layer.
+    fn node_depth(&self) -> u32 {
+        if self.grid.c == 0 {
+            self.depth
+        } else {
+            self.grid.thickness
+        }
+    }
+
+    /// Quad count (saturating); equal to [`GridParams::quads`] at depth `t`.
+    pub(crate) fn quads(&self) -> u128 {
+        let g = &self.grid;
+        if g.c > 0 || self.depth == g.thickness {
+            return g.quads();
+        }
+        let (v, e) = g.graph_counts();
+        let (s, t, d) = (g.spacing as u128, g.thickness as u128, self.depth as u128);
+        let h = s.saturating_sub(t);
+        // Footprint area and perimeter; 4V >= 2E as planar degrees are <= 4.
+        let area = (v * t * t).saturating_add((e * t).saturating_mul(h));
+        let perimeter = (2 * e)
+            .saturating_mul(h)
+            .saturating_add((4 * v).saturating_sub(2 * e).saturating_mul(t));
+        area.saturating_mul(2)
+            .saturating_add(perimeter.saturating_mul(d))
+    }
+
+    /// Vertex count `Q + 2 - 2g` (saturating).
+    pub(crate) fn vertices(&self) -> u128 {
+        self.quads()
+            .saturating_add(2)
+            .saturating_sub(2 * self.grid.genus_wide())
+    }
+}
+
+/// Meshes the boundary of `v` (see the module documentation); the caller has
+/// validated `v`.
+pub(crate) fn mesh(name: &str, v: &Voxels) -> Shape {
+    let p = &v.grid;
     let (s, t) = (p.spacing as usize, p.thickness as usize);
-    let (nx, ny, nz) = (
-        p.a as usize * s + t,
-        p.b as usize * s + t,
-        p.c as usize * s + t,
-    );
+    let (nx, ny) = (p.a as usize * s + t, p.b as usize * s + t);
     let on_grid = |n: usize| -> Vec<bool> { (0..n).map(|i| i % s < t).collect() };
-    let (gx, gy, gz) = (on_grid(nx), on_grid(ny), on_grid(nz));
+    let (gx, gy) = (on_grid(nx), on_grid(ny));
+    // A single layer is on grid throughout its depth.
+    let (nz, gz) = if p.c == 0 {
+        (v.depth as usize, vec![true; v.depth as usize])
+    } else {
+        let nz = p.c as usize * s + t;
+        (nz, on_grid(nz))
+    };
 
     // A row (fixed y, z) has kind gy + gz, its number of on-grid bits:
     // 0 empty, 1 solid where x is on grid (nodes and y- or z-beams cut
@@ -312,11 +391,12 @@ fn grid_shape(name: &str, p: &GridParams) -> Shape {
     let trans = [transitions(0), transitions(1), transitions(2)];
 
     let stride = nx + 1;
+    let (quads, vertices) = (v.quads(), v.vertices());
     let mut m = Mesher {
-        positions: Vec::with_capacity(p.vertex_count() as usize),
-        faces: Vec::with_capacity(p.triangle_count() as usize),
+        positions: Vec::with_capacity(vertices as usize),
+        faces: Vec::with_capacity(2 * quads as usize),
         stride,
-        inv: 1.0 / s as f64,
+        inv: 1.0 / v.unit as f64,
     };
     // Vertex ids of lattice planes z (lo) and z + 1 (hi).
     let mut lo = vec![NONE; stride * (ny + 1)];
@@ -383,10 +463,10 @@ fn grid_shape(name: &str, p: &GridParams) -> Shape {
         std::mem::swap(&mut lo, &mut hi);
         hi.fill(NONE);
     }
-    debug_assert_eq!(m.faces.len() as u64, p.triangle_count());
-    debug_assert_eq!(m.positions.len() as u64, p.vertex_count());
+    debug_assert_eq!(m.faces.len() as u128, 2 * quads);
+    debug_assert_eq!(m.positions.len() as u128, vertices);
 
-    let (interior, exterior) = cores(p);
+    let (interior, exterior) = cores(v);
     Shape {
         name: name.into(),
         positions: m.positions,
@@ -394,6 +474,7 @@ fn grid_shape(name: &str, p: &GridParams) -> Shape {
         genus: p.genus() as u32,
         interior,
         exterior,
+        optimal: None,
     }
 }
 
@@ -425,11 +506,14 @@ fn path_to_root(mut n: Node) -> Vec<Node> {
 }
 
 /// Interior and exterior cores, one pair per non-tree edge.
-fn cores(p: &GridParams) -> (Vec<Vec<V3>>, Vec<Vec<V3>>) {
-    let (s, t) = (p.spacing as f64, p.thickness as f64);
+fn cores(v: &Voxels) -> (Vec<Vec<V3>>, Vec<Vec<V3>>) {
+    let p = &v.grid;
+    let (s, t, unit) = (p.spacing as f64, p.thickness as f64, v.unit as f64);
+    // Extent of a node (and of the beams through it) along each axis.
+    let extent = [t, t, v.node_depth() as f64];
     let center = |n: Node| -> V3 {
-        let f = |i: u32| (i as f64 * s + t / 2.0) / s;
-        [f(n[0]), f(n[1]), f(n[2])]
+        let f = |axis: usize| (n[axis] as f64 * s + extent[axis] / 2.0) / unit;
+        [f(0), f(1), f(2)]
     };
     // Non-tree edges as (start node, axis): x-edges off the line y = z = 0,
     // then y-edges off the plane z = 0.
@@ -448,7 +532,9 @@ fn cores(p: &GridParams) -> (Vec<Vec<V3>>, Vec<Vec<V3>>) {
     }
     debug_assert_eq!(edges.len() as u64, p.genus());
 
-    let half = 0.5; // s/2 voxels, in units of the node spacing
+    // Half-size of the exterior loops along each axis: (s - t)/2 voxels
+    // clear of the beam (exactly 0.5 units for depth t and unit s).
+    let half = |axis: usize| (extent[axis] / 2.0 + (s - t) / 2.0) / unit;
     let mut interior = Vec::with_capacity(edges.len());
     let mut exterior = Vec::with_capacity(edges.len());
     for &(u, axis) in &edges {
@@ -486,8 +572,8 @@ fn cores(p: &GridParams) -> (Vec<Vec<V3>>, Vec<Vec<V3>>) {
             .iter()
             .map(|&(c1, c2)| {
                 let mut q = mid;
-                q[e1] += c1 * half;
-                q[e2] += c2 * half;
+                q[e1] += c1 * half(e1);
+                q[e2] += c2 * half(e2);
                 q
             })
             .collect();

@@ -12,9 +12,10 @@
 //! such that the linking number `Lk(interior[i], exterior[j])` is `δ_ij` (the
 //! contract promised to users is `±δ_ij`; the generators actually orient the
 //! curves so that it is `+δ_ij` with the sign convention of
-//! [`check::linking_number`]). A handle loop of the surface must then link some
-//! exterior core, a tunnel loop some interior core, which is what later tests
-//! check.
+//! [`check::linking_number`]). A handle loop of the surface (one that bounds
+//! inside the solid) then links no exterior core and some interior core, a
+//! tunnel loop (one that bounds outside) no interior core and some exterior
+//! core, which is what later tests check.
 //!
 //! The crate deliberately does not depend on `hantun`: it is the oracle. The
 //! [`check`] module holds the independent geometric predicates the tests use
@@ -25,7 +26,10 @@
 //! * [`knot`]: a tube around a trefoil knot, genus 1;
 //! * [`plate`]: a plate with `a x b` square holes, genus `a*b`;
 //! * [`lattice`]: an `a x b x c` lattice of square beams, genus `E - V + 1` of
-//!   the grid graph. It scales to tens of millions of triangles for benchmarks.
+//!   the grid graph. It scales to tens of millions of triangles for benchmarks;
+//! * [`voxplate`]: a `W x W x T` voxel plate with `k x k` square holes, genus
+//!   `k^2`, in voxel units, with the lengths of its shortest handle and tunnel
+//!   loops ([`Shape::optimal`]).
 
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -33,9 +37,11 @@
 pub mod check;
 mod grid;
 mod tube;
+mod voxplate;
 
 pub use grid::{lattice, plate, GridParams};
 pub use tube::{knot, torus, KnotParams, TorusParams};
+pub use voxplate::{voxplate, VoxPlateParams};
 
 use std::fmt;
 use std::io::{self, Write};
@@ -44,7 +50,8 @@ use std::io::{self, Write};
 /// its core curves.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Shape {
-    /// Shape family: `"torus"`, `"knot"`, `"plate"` or `"lattice"`.
+    /// Shape family: `"torus"`, `"knot"`, `"plate"`, `"lattice"` or
+    /// `"voxplate"`.
     pub name: String,
     /// Vertex positions.
     pub positions: Vec<[f64; 3]>,
@@ -59,6 +66,31 @@ pub struct Shape {
     /// `H1(exterior)`; `exterior.len() == genus` and
     /// `Lk(interior[i], exterior[j]) = ±δ_ij`.
     pub exterior: Vec<Vec<[f64; 3]>>,
+    /// The lengths of the shortest handle and tunnel loops on the mesh
+    /// graph, when the generator knows them ([`voxplate`] only). They refer
+    /// to the mesh as generated: [`Shape::rotate`] keeps them exact,
+    /// [`Shape::add_noise`] leaves them unchanged although the true optima
+    /// move (see [`VoxPlateParams`] for a bound).
+    pub optimal: Option<OptimalLoops>,
+}
+
+/// Known optimal loop lengths of a shape, in mesh units.
+///
+/// A handle loop is a loop on the surface, nontrivial in its homology, that
+/// bounds inside the solid; a tunnel loop one that bounds outside. Lengths
+/// are sums of Euclidean edge lengths of closed walks on the mesh graph.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OptimalLoops {
+    /// Length of a shortest handle loop.
+    pub handle: f64,
+    /// Length of a shortest tunnel loop.
+    pub tunnel: f64,
+    /// Smallest total length of `genus` handle loops independent in
+    /// `H1(surface)`.
+    pub handle_total: f64,
+    /// Smallest total length of `genus` tunnel loops independent in
+    /// `H1(surface)`.
+    pub tunnel_total: f64,
 }
 
 /// Invalid generator parameters, with a message fit for a command line user.
@@ -221,7 +253,10 @@ impl Shape {
     }
 
     /// The core curves as JSON:
-    /// `{"shape":..,"genus":g,"interior":[[[x,y,z],..],..],"exterior":[..]}`.
+    /// `{"shape":..,"genus":g,"interior":[[[x,y,z],..],..],"exterior":[..]}`,
+    /// followed, when [`Shape::optimal`] is known, by `"optimal_handle"`,
+    /// `"optimal_tunnel"`, `"optimal_handle_total"` and
+    /// `"optimal_tunnel_total"` (numbers).
     pub fn cores_json(&self) -> String {
         #[derive(serde::Serialize)]
         struct Cores<'a> {
@@ -229,12 +264,25 @@ impl Shape {
             genus: u32,
             interior: &'a [Vec<[f64; 3]>],
             exterior: &'a [Vec<[f64; 3]>],
+            #[serde(skip_serializing_if = "Option::is_none")]
+            optimal_handle: Option<f64>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            optimal_tunnel: Option<f64>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            optimal_handle_total: Option<f64>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            optimal_tunnel_total: Option<f64>,
         }
+        let o = self.optimal.as_ref();
         serde_json::to_string(&Cores {
             shape: &self.name,
             genus: self.genus,
             interior: &self.interior,
             exterior: &self.exterior,
+            optimal_handle: o.map(|o| o.handle),
+            optimal_tunnel: o.map(|o| o.tunnel),
+            optimal_handle_total: o.map(|o| o.handle_total),
+            optimal_tunnel_total: o.map(|o| o.tunnel_total),
         })
         .expect("plain strings, integers and floats always serialize")
     }

@@ -6,7 +6,7 @@
 //! directory, then rename), so a reader never sees a half-written surface.
 
 use clap::{Args, Parser, Subcommand};
-use hantun_gen::{GridParams, KnotParams, ParamError, Shape, TorusParams};
+use hantun_gen::{GridParams, KnotParams, ParamError, Shape, TorusParams, VoxPlateParams};
 use std::fs::{self, File};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -26,7 +26,8 @@ use std::time::Instant;
         hantun-gen torus --nu 32 --nv 16 -o torus.ply --cores torus.json\n  \
         hantun-gen plate --dims 3,3 --rotate 1 --noise 0.1 -o plate.ply\n  \
         hantun-gen lattice --dims 4,4,4 --spacing 40 --thickness 20 -o 1m.ply     # 1.08M triangles\n  \
-        hantun-gen lattice --dims 4,4,4 --spacing 180 --thickness 90 -o 22m.ply   # 21.9M triangles\n\n\
+        hantun-gen lattice --dims 4,4,4 --spacing 180 --thickness 90 -o 22m.ply   # 21.9M triangles\n  \
+        hantun-gen voxplate --k 5 --hole 4 --bar 2 --thickness 3 --jitter 0.02 -o vp.ply\n\n\
         Exit status: 0 success, 2 bad options or parameters, 1 I/O failure."
 )]
 struct Cli {
@@ -81,6 +82,31 @@ enum ShapeCmd {
         #[command(flatten)]
         out: OutputArgs,
     },
+    /// W x W x T voxel plate with K x K square holes (genus K^2), in voxel
+    /// units, W = K*H + (K+1)*B.
+    ///
+    /// Its shortest handle is a bar's cross-section ring, 2(B + T) long, its
+    /// shortest tunnel a hole's rim, 4H long; optimal bases total K^2 times
+    /// these. They are printed and written to the cores JSON
+    /// ("optimal_handle", "optimal_tunnel", "optimal_handle_total",
+    /// "optimal_tunnel_total"), for the mesh before any jitter: jitter A
+    /// changes them by a factor within 1 ± 3.95 A (about ± 8% at A = 0.02).
+    Voxplate {
+        /// Holes per side (genus K^2).
+        #[arg(long, value_name = "K", default_value_t = VoxPlateParams::default().k)]
+        k: u32,
+        /// Hole side H, in voxels (at least 2).
+        #[arg(long, value_name = "H", default_value_t = VoxPlateParams::default().hole)]
+        hole: u32,
+        /// Bar width B between and around the holes, in voxels.
+        #[arg(long, value_name = "B", default_value_t = VoxPlateParams::default().bar)]
+        bar: u32,
+        /// Plate thickness T, in voxels.
+        #[arg(long, value_name = "T", default_value_t = VoxPlateParams::default().thickness)]
+        thickness: u32,
+        #[command(flatten)]
+        out: OutputArgs,
+    },
 }
 
 #[derive(Args)]
@@ -103,10 +129,11 @@ struct OutputArgs {
     #[arg(long, value_name = "SEED")]
     rotate: Option<u64>,
     /// Displace each vertex uniformly within ±A mean edge lengths per
-    /// coordinate (0.05 if A is omitted). Above about 0.3 the surface may
-    /// self-intersect or cross a core curve.
+    /// coordinate (0.05 if A is omitted; --jitter is the same option). Above
+    /// about 0.3 the surface may self-intersect or cross a core curve.
     #[arg(
         long,
+        visible_alias = "jitter",
         value_name = "A",
         num_args = 0..=1,
         default_missing_value = "0.05",
@@ -221,6 +248,22 @@ fn build(cmd: ShapeCmd) -> Result<(Shape, OutputArgs), Failure> {
             let p = grid_params(&grid, [2, 2, 2], false)?;
             (hantun_gen::lattice(&p), out)
         }
+        ShapeCmd::Voxplate {
+            k,
+            hole,
+            bar,
+            thickness,
+            out,
+        } => {
+            let p = VoxPlateParams {
+                k,
+                hole,
+                bar,
+                thickness,
+            };
+            p.validate()?;
+            (hantun_gen::voxplate(&p), out)
+        }
     })
 }
 
@@ -308,12 +351,24 @@ fn run() -> Result<(), Failure> {
         let json = shape.cores_json();
         write_output(path, |w| writeln!(w, "{json}")).map_err(io_err(path))?;
     }
+    let optimal = shape.optimal.map_or(String::new(), |o| {
+        let jittered = out.noise.is_some_and(|a| a > 0.0);
+        format!(
+            ", optimal handle {} (total {}), optimal tunnel {} (total {}){}",
+            o.handle,
+            o.handle_total,
+            o.tunnel,
+            o.tunnel_total,
+            if jittered { " before jitter" } else { "" }
+        )
+    });
     eprintln!(
-        "hantun-gen: {}: {} vertices, {} faces, genus {} (generated in {:.2} s, total {:.2} s)",
+        "hantun-gen: {}: {} vertices, {} faces, genus {}{} (generated in {:.2} s, total {:.2} s)",
         shape.name,
         shape.positions.len(),
         shape.faces.len(),
         shape.genus,
+        optimal,
         generated.as_secs_f64(),
         start.elapsed().as_secs_f64()
     );

@@ -191,6 +191,7 @@ pub fn torus(p: &TorusParams) -> Shape {
         genus: 1,
         interior: vec![centers],
         exterior: vec![meridian],
+        optimal: None,
     }
 }
 
@@ -374,6 +375,7 @@ pub fn knot(p: &KnotParams) -> Shape {
         genus: 1,
         interior: vec![centers],
         exterior: vec![meridian],
+        optimal: None,
     }
 }
 

@@ -168,6 +168,13 @@ fn bad_options_exit_2() {
         &["lattice", "--seed", "3"],
         &["lattice", "--noise", "-0.5"],
         &["lattice", "--frobnicate"],
+        &["voxplate", "--k", "0"],
+        &["voxplate", "--hole", "1"],
+        &["voxplate", "--bar", "0"],
+        &["voxplate", "--thickness", "0"],
+        &["voxplate", "--k", "3000"],
+        &["voxplate", "--dims", "2,2"],
+        &["voxplate", "--jitter", "-1"],
         &["sphere"],
     ];
     for args in cases {
@@ -196,4 +203,65 @@ fn io_failure_exits_1() {
     let o = gen(&["torus", "-o", p(&dir.path("taken.ply"))]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert_eq!(dir.entries(), ["taken.ply"]);
+}
+
+#[test]
+fn voxplate_reports_optima() {
+    let dir = Scratch::new("voxplate");
+    let (ply, json) = (dir.path("v.ply"), dir.path("v.json"));
+    let o = gen(&["voxplate", "--cores", p(&json), "-o", p(&ply)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1);
+    assert!(
+        err.contains("voxplate: 944 vertices, 1920 faces, genus 9, optimal handle 8 (total 72), optimal tunnel 16 (total 144) (generated"),
+        "{err}"
+    );
+    let cores: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(cores["shape"], "voxplate");
+    assert_eq!(cores["optimal_handle"], 8.0);
+    assert_eq!(cores["optimal_tunnel"], 16.0);
+    assert_eq!(cores["optimal_handle_total"], 72.0);
+    assert_eq!(cores["optimal_tunnel_total"], 144.0);
+    let plain = std::fs::read(&ply).unwrap();
+
+    let o = gen(&[
+        "voxplate",
+        "--k",
+        "5",
+        "--hole",
+        "3",
+        "--bar",
+        "1",
+        "--thickness",
+        "4",
+        "--jitter",
+        "0.02",
+        "--rotate",
+        "2",
+        "-o",
+        p(&ply),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("genus 25"), "{err}");
+    assert!(
+        err.contains("optimal handle 10 (total 250), optimal tunnel 12 (total 300) before jitter"),
+        "{err}"
+    );
+    // --jitter is --noise.
+    let run = |flag: &str| {
+        let o = gen(&["voxplate", flag, "0.02", "--seed", "3", "-o", p(&ply)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(&ply).unwrap()
+    };
+    let jittered = run("--jitter");
+    assert_eq!(jittered, run("--noise"));
+    assert_ne!(jittered, plain);
+    // Other shapes' cores JSON is unchanged.
+    let o = gen(&["plate", "--cores", p(&json), "-o", p(&ply)]);
+    assert!(o.status.success());
+    assert!(!stderr(&o).contains("optimal"));
+    let cores = std::fs::read_to_string(&json).unwrap();
+    assert!(!cores.contains("optimal"), "{cores}");
 }
