@@ -493,22 +493,40 @@ pub fn tighten(
     let (n, w, pw) = (s.vertex_count(), ann.words(), proj.words);
     let mut scratch = Scratch::new(n, w, pw);
     let gr = Graph::new(s, ann);
-    // Every tree is grown once: a root's candidates do not change from round to round except
-    // that the limit shrinks, so the best candidate of each class found so far is pooled.
+    // A root's candidates change from round to round only through the limit, so the best
+    // candidate of each class found so far is pooled, and a root is grown again only when
+    // the limit has grown past the one it was grown with.
     let mut pool: HashMap<Vec<u64>, Candidate> = HashMap::new();
-    let mut used = vec![false; n];
+    let mut grown_with = vec![0f64; n];
+    let spread = spread_points(s, options.spread_points);
     let mut pending: Vec<u32> = seeds.to_vec();
-    // Roots spread over the surface join in round 2, once round 1 has shortened the limit.
-    let mut spread = Some(spread_points(s, options.spread_points));
+    // Radius schedule: Step 5's loops can be very long, and full trees from every root would
+    // cost O(roots x n); short loops are what is sought, so the limit starts at a few times
+    // the shortest loop and doubles each round up to the longest loop (a candidate longer
+    // than that can never be chosen).
+    let shortest = current
+        .iter()
+        .map(|l| walks_length(s, l))
+        .fold(f64::INFINITY, f64::min);
+    let mut reach = 1.5 * shortest;
     while rounds < options.max_rounds {
         rounds += 1;
         let lengths: Vec<f64> = current.iter().map(|l| walks_length(s, l)).collect();
-        let limit = lengths.iter().cloned().fold(0.0, f64::max) * (1.0 + 1e-12);
+        let longest = lengths.iter().cloned().fold(0.0, f64::max) * (1.0 + 1e-12);
+        let limit = longest.min(reach);
+        if rounds > 1 {
+            // Spread roots from round 2 on, once round 1 has shortened the loops; each is
+            // grown again only when the limit has grown.
+            pending.extend(&spread);
+        }
         pending.sort_unstable();
         pending.dedup();
-        let roots: Vec<u32> = pending.drain(..).filter(|&p| !used[p as usize]).collect();
+        let roots: Vec<u32> = pending
+            .drain(..)
+            .filter(|&p| grown_with[p as usize] < limit)
+            .collect();
         for &p in &roots {
-            used[p as usize] = true;
+            grown_with[p as usize] = limit;
         }
         let found: Vec<Vec<Candidate>> = roots
             .par_iter()
@@ -534,7 +552,7 @@ pub fn tighten(
                 class: walks_class(ann, l),
             })
             .collect();
-        all.extend(pool.values().filter(|c| c.length < limit).cloned());
+        all.extend(pool.values().filter(|c| c.length < longest).cloned());
         all.sort_by(|a, b| a.cmp(b));
         let mut chosen = Echelon::default();
         let mut next: Vec<(Candidate, Walks)> = Vec::new();
@@ -565,10 +583,16 @@ pub fn tighten(
             total = new_total;
             current = next.into_iter().map(|(_, w)| w).collect();
             pending = base_points(&current, rounds, options.base_points_per_loop);
-        }
-        if let Some(sp) = spread.take() {
-            pending.extend(sp);
-        } else if !improved {
+        } else if rounds == 1 {
+            // The spread roots have not been tried yet.
+            pending = base_points(&current, rounds, options.base_points_per_loop);
+        } else if reach < longest {
+            // Nothing shorter within this radius: deepen, and grow the roots seen so far
+            // again with the larger limit.
+            reach *= 2.0;
+            pending = base_points(&current, rounds, options.base_points_per_loop);
+            pending.extend(seeds);
+        } else {
             break;
         }
     }
