@@ -150,6 +150,7 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     let cycles = loops::cycle_basis(&graph, &rank);
     lap("step 2: cycle basis", f);
     let initial = loops::lift(&surface, &graph, &order, &rank, &cycles);
+    let saddles = initial.saddles.clone();
     lap("step 3: lift (second sweep)", f);
     println!(
         "genus {}, Reeb graph {} nodes {} arcs, largest level set {} edges ({:.1} sqrt(V)), multiple saddles {}",
@@ -173,6 +174,7 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     );
     if !reeb_only {
         let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
+        let initial = loops::InitialLoops { saddles, lifted: Vec::new(), dual: Vec::new(), stats };
         let c = loops::classify::classify(
             &surface.positions,
             &surface.triangles,
@@ -180,6 +182,20 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
             cycles.len(),
         )?;
         lap("steps 4-5: linking + classify", f);
+        let ann = hantun::annotation::Annotation::new(surface.vertex_count(), &surface.triangles);
+        lap("annotations (tree-cotree)", f);
+        let mut totals = Vec::new();
+        for (name, family) in [("handles", &c.handles), ("tunnels", &c.tunnels)] {
+            let loops: Vec<Vec<Vec<u32>>> = family.iter().map(|x| x.walks.clone()).collect();
+            let mut seeds = initial.saddles.clone();
+            seeds.extend(loops.iter().filter_map(|l| l.iter().flatten().copied().min_by_key(|&v| rank[v as usize])));
+            let t = hantun::tighten::tighten(&surface, &ann, &loops, &seeds, &Default::default());
+            totals.push((name, t.before, t.after, t.rounds));
+            lap(&format!("step 6: tighten {name}"), f);
+        }
+        for (name, before, after, rounds) in totals {
+            println!("{name}: {before:.4} -> {after:.4} in {rounds} rounds");
+        }
         let len = |w: &[Vec<u32>]| -> f64 {
             w.iter()
                 .map(|x| loops::walk::length(&surface.positions, x))
