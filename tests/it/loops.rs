@@ -241,8 +241,14 @@ fn shared_closed_meshes_give_g_handles_and_g_tunnels() {
         if let Some((h, t)) = original {
             let sum = |l: &[Loop]| l.iter().map(|x| x.length).sum::<f64>();
             let (ours_h, ours_t) = (sum(&r.handles), sum(&r.tunnels));
-            assert!(ours_h <= h * 1.001, "{name}: handles {ours_h} vs the original's {h}");
-            assert!(ours_t <= t * 1.001, "{name}: tunnels {ours_t} vs the original's {t}");
+            assert!(
+                ours_h <= h * 1.001,
+                "{name}: handles {ours_h} vs the original's {h}"
+            );
+            assert!(
+                ours_t <= t * 1.001,
+                "{name}: tunnels {ours_t} vs the original's {t}"
+            );
         }
         assert_eq!((r.handles.len(), r.tunnels.len()), (g, g), "{name}");
         for l in r.handles.iter().chain(&r.tunnels) {

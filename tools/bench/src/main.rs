@@ -174,7 +174,12 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     );
     if !reeb_only {
         let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
-        let initial = loops::InitialLoops { saddles, lifted: Vec::new(), dual: Vec::new(), stats };
+        let initial = loops::InitialLoops {
+            saddles,
+            lifted: Vec::new(),
+            dual: Vec::new(),
+            stats,
+        };
         let c = loops::classify::classify(
             &surface.positions,
             &surface.triangles,
@@ -188,7 +193,12 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
         for (name, family) in [("handles", &c.handles), ("tunnels", &c.tunnels)] {
             let loops: Vec<Vec<Vec<u32>>> = family.iter().map(|x| x.walks.clone()).collect();
             let mut seeds = initial.saddles.clone();
-            seeds.extend(loops.iter().filter_map(|l| l.iter().flatten().copied().min_by_key(|&v| rank[v as usize])));
+            seeds.extend(loops.iter().filter_map(|l| {
+                l.iter()
+                    .flatten()
+                    .copied()
+                    .min_by_key(|&v| rank[v as usize])
+            }));
             let t = hantun::tighten::tighten(&surface, &ann, &loops, &seeds, &Default::default());
             totals.push((name, t.before, t.after, t.rounds));
             lap(&format!("step 6: tighten {name}"), f);
