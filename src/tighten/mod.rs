@@ -376,12 +376,13 @@ fn candidates(
             {
                 continue;
             }
-            let c: Vec<u64> = (0..w)
-                .map(|k| t.class[ui * w + k] ^ t.class[vi * w + k] ^ ann.class_of(e)[k])
-                .collect();
-            if c.iter().all(|&x| x == 0) {
+            // Most edges close null loops: test for zero before allocating the class.
+            let a = ann.class_of(e);
+            let class_word = |k: usize| t.class[ui * w + k] ^ t.class[vi * w + k] ^ a[k];
+            if (0..w).all(|k| class_word(k) == 0) {
                 continue;
             }
+            let c: Vec<u64> = (0..w).map(class_word).collect();
             let cand = Candidate {
                 length,
                 key: (root, u, v),
