@@ -34,32 +34,7 @@ enum Command {
     /// Compute g handle and g tunnel loops of every closed component (the paper's Steps 1
     /// to 6: Reeb graph, lifted and dual loops, linking numbers, tightening) and write them
     /// as a hantun-loops/1 JSON file.
-    Loops {
-        /// The mesh (PLY or OFF); `-` reads standard input.
-        mesh: PathBuf,
-        /// The loops file to write (JSON); `-` writes to standard output.
-        #[arg(short = 'o', long = "output", value_name = "LOOPS.json")]
-        output: PathBuf,
-        /// Also write the loops as OBJ line elements (`l a b`, one per edge) over the input
-        /// vertices.
-        #[arg(long, value_name = "LOOPS.obj")]
-        obj: Option<PathBuf>,
-        /// Height direction of the Reeb graph, `x,y,z` (default: a fixed generic direction).
-        #[arg(long, value_name = "X,Y,Z", value_parser = cli::parse_direction, allow_hyphen_values = true)]
-        direction: Option<[f64; 3]>,
-        /// Worker threads (default: all cores). The result is the same for any count.
-        #[arg(long, value_name = "N")]
-        threads: Option<usize>,
-        /// Print no summary on stderr.
-        #[arg(long, short = 'q')]
-        quiet: bool,
-        /// Write Step 5's loops as they are, without tightening them (Step 6).
-        #[arg(long)]
-        no_tighten: bool,
-        /// The most rounds of tightening.
-        #[arg(long, value_name = "N", default_value_t = 100)]
-        max_rounds: u32,
-    },
+    Loops(cli::LoopsArgs),
     /// Check a loops file against its mesh, independently of the pipeline that wrote it.
     ///
     /// For each component of genus g, the handles must be g loops that are handle loops
@@ -98,25 +73,7 @@ fn main() -> ExitCode {
     };
     let result = match args.command {
         Command::Info { file, json } => cli::info(&file, json),
-        Command::Loops {
-            mesh,
-            output,
-            obj,
-            direction,
-            threads,
-            quiet,
-            no_tighten,
-            max_rounds,
-        } => cli::loops(cli::LoopsArgs {
-            mesh,
-            output,
-            obj,
-            direction,
-            threads,
-            quiet,
-            no_tighten,
-            max_rounds,
-        }),
+        Command::Loops(args) => cli::loops(args),
         Command::Verify { mesh, loops, json } => {
             cli::verify::run(&mesh, &loops, json).and_then(|passed| {
                 if passed {

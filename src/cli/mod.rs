@@ -156,14 +156,31 @@ pub fn parse_direction(s: &str) -> Result<[f64; 3], String> {
 }
 
 /// Options of `hantun loops`.
+#[derive(clap::Args)]
 pub struct LoopsArgs {
+    /// The mesh (PLY or OFF); `-` reads standard input.
     pub mesh: PathBuf,
+    /// The loops file to write (JSON); `-` writes to standard output.
+    #[arg(short = 'o', long = "output", value_name = "LOOPS.json")]
     pub output: PathBuf,
+    /// Also write the loops as OBJ line elements (`l a b`, one per edge) over the input
+    /// vertices.
+    #[arg(long, value_name = "LOOPS.obj")]
     pub obj: Option<PathBuf>,
+    /// Height direction of the Reeb graph, `x,y,z` (default: a fixed generic direction).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_direction, allow_hyphen_values = true)]
     pub direction: Option<[f64; 3]>,
+    /// Worker threads (default: all cores). The result is the same for any count.
+    #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    /// Print no summary on stderr.
+    #[arg(long, short = 'q')]
     pub quiet: bool,
+    /// Write Step 5's loops as they are, without tightening them (Step 6).
+    #[arg(long)]
     pub no_tighten: bool,
+    /// The most rounds of tightening.
+    #[arg(long, value_name = "N", default_value_t = 100)]
     pub max_rounds: u32,
 }
 

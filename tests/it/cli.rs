@@ -1,20 +1,6 @@
 //! The command line: exit codes, JSON, standard input, messages.
 
-use super::util::{hantun, quad_torus, write_ply, PlyLayout};
-use ply_rs::ply::{Encoding, ScalarType};
-
-fn torus_ply() -> Vec<u8> {
-    let (p, f) = quad_torus();
-    let l = PlyLayout {
-        encoding: Encoding::BinaryLittleEndian,
-        coord: ScalarType::Float,
-        count: ScalarType::UChar,
-        index: ScalarType::Int,
-        list_name: "vertex_indices",
-        extras: false,
-    };
-    write_ply(&p, &f, &l)
-}
+use super::util::{hantun, torus_ply_le as torus_ply};
 
 #[test]
 fn info_json_from_stdin_has_every_field() {

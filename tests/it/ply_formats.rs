@@ -121,16 +121,7 @@ fn input_error(bytes: &[u8]) -> hantun::error::InputError {
 }
 
 fn le_plain() -> Vec<u8> {
-    let (positions, faces) = quad_torus();
-    let l = PlyLayout {
-        encoding: Encoding::BinaryLittleEndian,
-        coord: ScalarType::Float,
-        count: ScalarType::UChar,
-        index: ScalarType::Int,
-        list_name: "vertex_indices",
-        extras: false,
-    };
-    write_ply(&positions, &faces, &l)
+    super::util::torus_ply_le()
 }
 
 fn body_start(bytes: &[u8]) -> usize {

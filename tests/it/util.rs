@@ -196,3 +196,17 @@ pub fn fan(faces: &[Vec<u32>]) -> Vec<[u32; 3]> {
         .flat_map(|f| (1..f.len() - 1).map(move |k| [f[0], f[k], f[k + 1]]))
         .collect()
 }
+
+/// The quad torus as a plain binary little-endian PLY (float coordinates, uchar/int faces).
+pub fn torus_ply_le() -> Vec<u8> {
+    let (positions, faces) = quad_torus();
+    let layout = PlyLayout {
+        encoding: Encoding::BinaryLittleEndian,
+        coord: ScalarType::Float,
+        count: ScalarType::UChar,
+        index: ScalarType::Int,
+        list_name: "vertex_indices",
+        extras: false,
+    };
+    write_ply(&positions, &faces, &layout)
+}
