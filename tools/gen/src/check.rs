@@ -7,25 +7,7 @@
 //! speed: ray casts and segment tests are linear in the number of triangles,
 //! linking numbers quadratic in the number of segments.
 
-type V3 = [f64; 3];
-
-fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn normalize(a: V3) -> V3 {
-    let n = dot(a, a).sqrt();
-    [a[0] / n, a[1] / n, a[2] / n]
-}
+use crate::vec3::{cross, dot, normalize, sub, V3};
 
 /// Fixed generic directions (not normalized; components built from
 /// irrational constants) for projections and ray casts: no axis, diagonal or

@@ -37,6 +37,7 @@
 pub mod check;
 mod grid;
 mod tube;
+mod vec3;
 mod voxplate;
 
 pub use grid::{lattice, plate, GridParams};
