@@ -6,23 +6,37 @@
 //! than `u32::MAX` vertices or triangles with a clear error, which halves the memory of every
 //! index array against `usize`.
 
+use crate::storage::{Array, Store};
+
 /// A vertex index into [`Mesh::positions`].
 pub type VertexId = u32;
 
 /// A triangle mesh: positions and triangles, as read from a file.
+///
+/// Both arrays come from one [`Store`](crate::storage::Store) (the reader's), so that a
+/// bounded run keeps them in spill files; `Vec`s convert with `.into()`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Mesh {
     /// Vertex positions, in the order of the input file.
-    pub positions: Vec<[f64; 3]>,
+    pub positions: Array<[f64; 3]>,
     /// Triangles as vertex indices, in the order of the input file's faces; a polygon with
     /// `n` corners is fanned from its first corner into `n - 2` triangles.
-    pub triangles: Vec<[VertexId; 3]>,
+    pub triangles: Array<[VertexId; 3]>,
     /// How many faces (polygons) the file lists; equal to `triangles.len()` for a pure
     /// triangle mesh.
     pub polygons: u64,
 }
 
 impl Mesh {
+    /// An empty mesh whose arrays come from `store`.
+    pub fn new_in(store: &Store) -> Mesh {
+        Mesh {
+            positions: store.with_capacity(0),
+            triangles: store.with_capacity(0),
+            polygons: 0,
+        }
+    }
+
     /// The number of vertices.
     pub fn vertex_count(&self) -> usize {
         self.positions.len()

@@ -15,6 +15,7 @@ use crate::loops::{self, classify, walk};
 use crate::mesh::Mesh;
 use crate::output::{ComponentReport, InputSummary, Loop, LoopsFile, FORMAT};
 use crate::reeb::{self, sweep};
+use crate::storage::Array;
 use crate::tighten::{self, TightenOptions};
 use crate::topology::{self, surface::Surface};
 
@@ -71,7 +72,7 @@ struct ComponentLoops {
 /// ```
 /// use hantun::pipeline::{find_loops, LoopOptions};
 /// let shape = hantun_gen::torus(&hantun_gen::TorusParams::default());
-/// let mesh = hantun::Mesh { positions: shape.positions, triangles: shape.faces, polygons: 0 };
+/// let mesh = hantun::Mesh { positions: shape.positions.into(), triangles: shape.faces.into(), polygons: 0 };
 /// let loops = find_loops(&mesh, "torus.ply".as_ref(), &LoopOptions::default())?;
 /// assert_eq!((loops.handles.len(), loops.tunnels.len()), (1, 1));
 /// # Ok::<(), hantun::Error>(())
@@ -93,7 +94,7 @@ pub fn find_loops(mesh: &Mesh, path: &Path, options: &LoopOptions) -> Result<Loo
     // Validate and extract every component first, so that the first bad one is reported
     // before any work is done.
     let surfaces: Vec<Surface> = (0..labels.count)
-        .map(|c| Surface::extract(mesh, &labels, c, path))
+        .map(|c| Surface::extract_ordered(mesh, &labels, c, path, dir))
         .collect::<Result<_>>()?;
     let results: Vec<ComponentLoops> = surfaces
         .into_par_iter()
@@ -160,8 +161,13 @@ fn component_loops(
         max_level_set: 0,
         tighten_rounds: 0,
     };
-    let (order, rank) = reeb::height_order(&surface, dir);
-    let (graph, stats, _) = sweep::run(&surface, &order, &rank, None);
+    // Local ids are sweep positions (Surface::extract_ordered): the order is the identity.
+    let identity: Array<u32> = surface
+        .store()
+        .from_fn(surface.vertex_count(), |i| i as u32);
+    debug_assert!(reeb::height_order(&surface, dir).0[..] == identity[..]);
+    let (order, rank) = (&identity[..], &identity[..]);
+    let (graph, stats, _) = sweep::run(&surface, order, rank, None);
     report.reeb_nodes = graph.nodes.len() as u64;
     report.reeb_arcs = graph.arcs.len() as u64;
     report.max_level_set = stats.max_level_set as u64;
@@ -179,8 +185,8 @@ fn component_loops(
             surface,
         });
     }
-    let cycles = loops::cycle_basis(&graph, &rank);
-    let initial = loops::lift(&surface, &graph, &order, &rank, &cycles);
+    let cycles = loops::cycle_basis(&graph, rank);
+    let initial = loops::lift(&surface, &graph, order, rank, &cycles);
     let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
     let classified = classify::classify(
         &surface.positions,

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use crate::error::{Element, Error, Position, Result};
 use crate::mesh::Mesh;
-use crate::storage::Bytes;
+use crate::storage::{Bytes, Store};
 
 /// The input formats this crate reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,17 +50,32 @@ impl Format {
 /// One pass over the file. Memory: the decoded arrays (24 bytes per vertex, 12 per
 /// triangle); the file itself is mapped, not copied (standard input is read into memory).
 pub fn read_mesh(path: &Path) -> Result<Mesh> {
+    read_mesh_in(path, &Store::in_memory())
+}
+
+/// [`read_mesh`] with the mesh's arrays from `store` (spill files in a bounded run).
+pub fn read_mesh_in(path: &Path, store: &Store) -> Result<Mesh> {
     let bytes = if path.as_os_str() == "-" {
         Bytes::stdin()?
     } else {
         Bytes::open(path)?
     };
-    read_bytes(&bytes, path, None)
+    read_bytes_in(&bytes, path, None, store)
 }
 
 /// Decodes a mesh from bytes; `path` names the data in error messages, and `format`
 /// overrides detection.
 pub fn read_bytes(bytes: &[u8], path: &Path, format: Option<Format>) -> Result<Mesh> {
+    read_bytes_in(bytes, path, format, &Store::in_memory())
+}
+
+/// [`read_bytes`] with the mesh's arrays from `store`.
+pub fn read_bytes_in(
+    bytes: &[u8],
+    path: &Path,
+    format: Option<Format>,
+    store: &Store,
+) -> Result<Mesh> {
     if bytes.is_empty() {
         return Err(Error::input(
             path,
@@ -70,8 +85,8 @@ pub fn read_bytes(bytes: &[u8], path: &Path, format: Option<Format>) -> Result<M
         ));
     }
     match format.or_else(|| Format::detect(bytes)) {
-        Some(Format::Ply) => ply::parse(bytes, path),
-        Some(Format::Off) => off::parse(bytes, path),
+        Some(Format::Ply) => ply::parse(bytes, path, store),
+        Some(Format::Off) => off::parse(bytes, path, store),
         None => Err(Error::input(
             path,
             Element::named("file"),

@@ -9,9 +9,10 @@ use std::path::Path;
 
 use crate::error::{Element, Error, Position, Result};
 use crate::mesh::{Mesh, VertexId};
+use crate::storage::Store;
 
 /// Reads an OFF file from its bytes. `path` names the file in error messages.
-pub fn parse(bytes: &[u8], path: &Path) -> Result<Mesh> {
+pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
     let mut lines = Lines::new(bytes, path);
     let (line_no, first) = lines.next_tokens()?.ok_or_else(|| {
         lines.err(
@@ -84,8 +85,8 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Mesh> {
     // Each record takes at least a few bytes: never trust a count beyond what the file holds.
     let left = bytes.len() / 6;
     let mut mesh = Mesh {
-        positions: Vec::with_capacity((nv as usize).min(left)),
-        triangles: Vec::with_capacity((nf as usize).min(left)),
+        positions: store.with_capacity((nv as usize).min(left)),
+        triangles: store.with_capacity((nf as usize).min(left)),
         polygons: 0,
     };
     for index in 0..nv {

@@ -24,6 +24,7 @@ use ply_rs::ply::{
 
 use crate::error::{Element, Error, Position, Result};
 use crate::mesh::{Mesh, VertexId};
+use crate::storage::{Array, Store};
 
 /// Bodies at least this large are decoded by all threads (rayon keeps the order).
 const PARALLEL_BYTES: usize = 1 << 20;
@@ -31,13 +32,13 @@ const PARALLEL_BYTES: usize = 1 << 20;
 /// Decodes `body` as fixed records of `stride` bytes into a vector, in parallel for large
 /// bodies (each thread fills its own slice of the preallocated output, so the order is the
 /// file's). `None` when any record fails to decode.
-fn decode_strided<T, F>(body: &[u8], stride: usize, decode: F) -> Option<Vec<T>>
+fn decode_strided<T, F>(store: &Store, body: &[u8], stride: usize, decode: F) -> Option<Array<T>>
 where
-    T: Copy + Default + Send,
+    T: bytemuck::Pod + Send,
     F: Fn(&[u8]) -> Option<T> + Sync,
 {
     let n = body.len() / stride;
-    let mut out = vec![T::default(); n];
+    let mut out = store.zeroed::<T>(n);
     const RECORDS: usize = 1 << 14;
     let ok = std::sync::atomic::AtomicBool::new(true);
     let fill = |(dst, src): (&mut [T], &[u8])| {
@@ -67,7 +68,7 @@ where
 const FACE_LIST_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
 
 /// Reads a PLY file from its bytes. `path` names the file in error messages.
-pub fn parse(bytes: &[u8], path: &Path) -> Result<Mesh> {
+pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
     let mut reader = Reader::new(Cursor::new(bytes));
     let parser = Parser::<AsciiRecord>::new();
     let header = parser.read_header(&mut reader).map_err(|e| {
@@ -83,9 +84,17 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Mesh> {
     let header_lines = bytes[..body].iter().filter(|&&b| b == b'\n').count() as u64;
     let layout = Layout::new(&header, path)?;
     match header.encoding {
-        Encoding::Ascii => read_ascii(&parser, &mut reader, &header, &layout, header_lines, path),
-        Encoding::BinaryLittleEndian => Binary::<Le>::new(bytes, body, &layout, path).read(),
-        Encoding::BinaryBigEndian => Binary::<Be>::new(bytes, body, &layout, path).read(),
+        Encoding::Ascii => read_ascii(
+            &parser,
+            &mut reader,
+            &header,
+            &layout,
+            header_lines,
+            path,
+            store,
+        ),
+        Encoding::BinaryLittleEndian => Binary::<Le>::new(bytes, body, &layout, path, store).read(),
+        Encoding::BinaryBigEndian => Binary::<Be>::new(bytes, body, &layout, path, store).read(),
     }
 }
 
@@ -267,16 +276,24 @@ struct Binary<'a, E> {
     pos: usize,
     layout: &'a Layout,
     path: &'a Path,
+    store: &'a Store,
     _endian: std::marker::PhantomData<E>,
 }
 
 impl<'a, E: Endian> Binary<'a, E> {
-    fn new(bytes: &'a [u8], body: usize, layout: &'a Layout, path: &'a Path) -> Self {
+    fn new(
+        bytes: &'a [u8],
+        body: usize,
+        layout: &'a Layout,
+        path: &'a Path,
+        store: &'a Store,
+    ) -> Self {
         Binary {
             bytes,
             pos: body,
             layout,
             path,
+            store,
             _endian: std::marker::PhantomData,
         }
     }
@@ -306,7 +323,7 @@ impl<'a, E: Endian> Binary<'a, E> {
     }
 
     fn read(mut self) -> Result<Mesh> {
-        let mut mesh = Mesh::default();
+        let mut mesh = Mesh::new_in(self.store);
         let layout = self.layout;
         for (i, el) in layout.elements.iter().enumerate() {
             if i == layout.vertex {
@@ -343,7 +360,7 @@ impl<'a, E: Endian> Binary<'a, E> {
         }
     }
 
-    fn vertices(&mut self, el: &ElementLayout) -> Result<Vec<[f64; 3]>> {
+    fn vertices(&mut self, el: &ElementLayout) -> Result<Array<[f64; 3]>> {
         checked_u32(el.count, "vertices", self.path)?;
         let [ix, iy, iz] = self.layout.xyz;
         let ty = |i: usize| match &el.props[i] {
@@ -367,8 +384,8 @@ impl<'a, E: Endian> Binary<'a, E> {
             };
             let (ox, oy, oz) = (offset(ix), offset(iy), offset(iz));
             let body = &self.bytes[start..start + span];
-            let positions: Vec<[f64; 3]> = if stride == 0 {
-                Vec::new()
+            let positions: Array<[f64; 3]> = if stride == 0 {
+                self.store.with_capacity(0)
             } else {
                 let decode = |r: &[u8]| {
                     Some([
@@ -377,7 +394,8 @@ impl<'a, E: Endian> Binary<'a, E> {
                         read_real::<E>(&tz, &r[oz..]),
                     ])
                 };
-                decode_strided(body, stride, decode).expect("vertex records always decode")
+                decode_strided(self.store, body, stride, decode)
+                    .expect("vertex records always decode")
             };
             self.pos += span;
             if let Some(i) = positions
@@ -394,7 +412,7 @@ impl<'a, E: Endian> Binary<'a, E> {
             positions
         } else {
             // Records with lists (rare for vertices): walk them one by one.
-            let mut positions = Vec::with_capacity(self.capacity(el));
+            let mut positions = self.store.with_capacity(self.capacity(el));
             for index in 0..el.count {
                 let at = self.pos;
                 let mut p = [0.0; 3];
@@ -552,7 +570,7 @@ impl<'a, E: Endian> Binary<'a, E> {
         count_type: &ScalarType,
         index_type: &ScalarType,
         vertex_count: u64,
-    ) -> Option<Vec<[VertexId; 3]>> {
+    ) -> Option<Array<[VertexId; 3]>> {
         let mut before = 0;
         let mut stride = 0;
         for (k, p) in el.props.iter().enumerate() {
@@ -606,7 +624,7 @@ impl<'a, E: Endian> Binary<'a, E> {
             }
             Some(t)
         };
-        let triangles = decode_strided(body, stride, decode)?;
+        let triangles = decode_strided(self.store, body, stride, decode)?;
         self.pos += span;
         Some(triangles)
     }
@@ -709,8 +727,9 @@ fn read_ascii(
     layout: &Layout,
     header_lines: u64,
     path: &Path,
+    store: &Store,
 ) -> Result<Mesh> {
-    let mut mesh = Mesh::default();
+    let mut mesh = Mesh::new_in(store);
     // Line of the first record of the current element: one element record per line.
     let mut first_line = header_lines + 1;
     for (i, def) in header.elements.values().enumerate() {
@@ -730,7 +749,7 @@ fn read_ascii(
         let line_of = |k: usize| Position::Line(first_line + k as u64);
         if i == layout.vertex {
             checked_u32(records.len() as u64, "vertices", path)?;
-            mesh.positions = Vec::with_capacity(records.len());
+            mesh.positions = store.with_capacity(records.len());
             for (k, r) in records.iter().enumerate() {
                 if !r.xyz.iter().all(|c| c.is_finite()) {
                     return Err(Error::input(

@@ -21,6 +21,7 @@
 //! edges on real meshes), plus one slot per half-edge for the edge-to-list map.
 
 use super::{NodeKind, ReebArc, ReebGraph, ReebNode};
+use crate::storage::Array;
 use crate::topology::surface::Surface;
 
 const NIL: u32 = u32::MAX;
@@ -95,7 +96,7 @@ pub struct Sweep<'a> {
     items: Vec<Item>,
     free_items: Vec<u32>,
     /// Per half-edge `v -> w` with `w` below `v`: the list item of edge `vw`.
-    item_of: Vec<u32>,
+    item_of: Array<u32>,
     contours: Vec<Contour>,
     free_contours: Vec<u32>,
     live: usize,
@@ -122,7 +123,7 @@ pub fn run(
         rank,
         items: Vec::new(),
         free_items: Vec::new(),
-        item_of: vec![NIL; surface.link.len()],
+        item_of: surface.store().filled(surface.link.len(), NIL),
         contours: Vec::new(),
         free_contours: Vec::new(),
         live: 0,
@@ -207,8 +208,8 @@ impl<'a> Sweep<'a> {
             let w = self.s.link[h];
             let it = self.alloc_item(v, w);
             self.items[it as usize].contour = contour;
-            // Stored at the half-edge w -> v, where w will look for its lower star.
-            self.item_of[self.s.twin[h] as usize] = it;
+            // Stored at v -> w; w finds it through `lower_item` when it sweeps its lower star.
+            self.item_of[h] = it;
             if last == NIL {
                 first = it;
             } else {
@@ -230,8 +231,26 @@ impl<'a> Sweep<'a> {
         let base = self.s.link_start[v as usize] as usize;
         let d = self.s.neighbours(v).len();
         (0..run.len)
-            .map(|j| self.item_of[base + (run.start + j) % d])
+            .map(|j| self.lower_item(v, base + (run.start + j) % d))
             .collect()
+    }
+
+    /// The item of the edge of half-edge `h` from `v` down to a lower neighbour `w`: stored
+    /// at the reverse half-edge `w -> v`, found by a scan of `w`'s ring. Local ids are sweep
+    /// positions, so `w` was swept recently and its ring is likely still in cache; this
+    /// costs less than a twin array (4 bytes per half-edge, read at random) would.
+    #[inline]
+    fn lower_item(&self, v: u32, h: usize) -> u32 {
+        let w = self.s.link[h] as usize;
+        let (a, b) = (
+            self.s.link_start[w] as usize,
+            self.s.link_start[w + 1] as usize,
+        );
+        let k = self.s.link[a..b]
+            .iter()
+            .position(|&x| x == v)
+            .expect("a closed manifold surface has both half-edges of each edge");
+        self.item_of[a + k]
     }
 
     /// Relabels the cycle through `start` with `contour`; returns its length.
@@ -389,7 +408,7 @@ impl<'a> Sweep<'a> {
     fn regular(&mut self, v: u32, low: Run, up: Run) {
         let base = self.s.link_start[v as usize] as usize;
         let d = self.s.neighbours(v).len();
-        let item_at = |j: usize| self.item_of[base + (low.start + j) % d];
+        let item_at = |j: usize| self.lower_item(v, base + (low.start + j) % d);
         let first = item_at(0);
         let last = item_at(low.len - 1);
         let start = self.items[first as usize].prev;
@@ -399,7 +418,7 @@ impl<'a> Sweep<'a> {
         // The tracked edge of a lifted path may be consumed here: the path steps up to v.
         let mut advanced = NIL;
         for j in 0..low.len {
-            let it = self.item_of[base + (low.start + j) % d];
+            let it = self.lower_item(v, base + (low.start + j) % d);
             if let Some(l) = &mut self.lifting {
                 let a = l.tracker_of[it as usize];
                 if a != NIL {

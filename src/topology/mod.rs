@@ -23,6 +23,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::mesh::{Mesh, VertexId};
+use crate::storage::Array;
 use edges::EdgeTable;
 use unionfind::{ParityUnionFind, UnionFind};
 
@@ -125,7 +126,7 @@ pub struct Components {
     /// The number of components.
     pub count: u32,
     /// Each vertex's component, or `u32::MAX` for a vertex that no non-degenerate face uses.
-    pub of_vertex: Vec<u32>,
+    pub of_vertex: Array<u32>,
 }
 
 impl Components {
@@ -142,14 +143,24 @@ impl Components {
 /// # Complexity
 /// O(F α(V)) time, 8 bytes per vertex.
 pub fn components(mesh: &Mesh) -> Components {
+    let store = mesh.positions.store();
     let nv = mesh.positions.len();
-    let mut sets = UnionFind::new(nv);
+    let mut sets = UnionFind::new_in(store, nv);
     let kept = || mesh.triangles.iter().filter(|t| !is_degenerate(t));
     for t in kept() {
         sets.union(t[0], t[1]);
         sets.union(t[0], t[2]);
     }
-    let mut of_root = vec![u32::MAX; nv];
+    // The component of each root, numbered by first face; u32::MAX - 1 marks "used by a
+    // face" before numbering, u32::MAX "used by none".
+    const USED: u32 = u32::MAX - 1;
+    let mut of_vertex: Array<u32> = store.filled(nv, u32::MAX);
+    for t in kept() {
+        for &v in t {
+            of_vertex[v as usize] = USED;
+        }
+    }
+    let mut of_root: Array<u32> = store.filled(nv, u32::MAX);
     let mut count = 0u32;
     for t in kept() {
         let r = sets.find(t[0]) as usize;
@@ -158,21 +169,11 @@ pub fn components(mesh: &Mesh) -> Components {
             count += 1;
         }
     }
-    let mut used = vec![false; nv];
-    for t in kept() {
-        for &v in t {
-            used[v as usize] = true;
+    for v in 0..nv {
+        if of_vertex[v] == USED {
+            of_vertex[v] = of_root[sets.find(v as u32) as usize];
         }
     }
-    let of_vertex = (0..nv)
-        .map(|v| {
-            if used[v] {
-                of_root[sets.find(v as u32) as usize]
-            } else {
-                u32::MAX
-            }
-        })
-        .collect();
     Components { count, of_vertex }
 }
 

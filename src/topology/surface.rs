@@ -1,15 +1,27 @@
 //! One closed component as the loop computation needs it: oriented outward, with its
-//! rotation system.
+//! rotation system, its vertices numbered in sweep order.
 //!
 //! The Reeb sweep walks around each vertex in the cyclic order of its neighbours, and the
 //! push-offs of Step 4 must know which side of the surface is the exterior. A [`Surface`] is
-//! a closed, connected, orientable 2-manifold component with local vertex ids (in the order
-//! of the input ids, so that ties of height broken by local id are broken by input id),
-//! triangles oriented counter-clockwise seen from outside, and for every vertex its
-//! neighbours in that counter-clockwise order.
+//! a closed, connected, orientable 2-manifold component with local vertex ids, triangles
+//! oriented counter-clockwise seen from outside, and for every vertex its neighbours in that
+//! counter-clockwise order.
+//!
+//! Local ids follow the height along the sweep direction ([`Surface::extract_ordered`]; ties
+//! by input id), so that the sweep, the union-finds and the shortest-path trees walk the
+//! arrays nearly front to back: on a 20M-triangle mesh, coherent access is what keeps the
+//! sweep at memory speed instead of cache-miss speed. [`Surface::extract`] keeps the input
+//! order instead (ties of any later height then break by input id all the same).
+//!
+//! The rotation system is built in linear time straight from the input orientation (each
+//! face `(a, b, c)` says that around `a`, `b` is followed by `c`), which also checks that the
+//! component is closed, manifold and consistently oriented. Only when that check fails does
+//! the extraction fall back to the general path: a sort of all edges, which names the first
+//! boundary or non-manifold edge, and a parity union-find that re-orients faces.
 
 use crate::error::{Element, Error, Position, Result};
 use crate::mesh::{Mesh, VertexId};
+use crate::storage::{sort, Array, Store};
 use crate::topology::edges::EdgeTable;
 use crate::topology::unionfind::ParityUnionFind;
 use crate::topology::Components;
@@ -22,26 +34,39 @@ use crate::topology::Components;
 /// `(v, link[h], link[h + 1])` (cyclically) is a face.
 #[derive(Debug, Clone)]
 pub struct Surface {
-    /// The input vertex id of each local vertex (increasing).
-    pub global: Vec<VertexId>,
+    /// The input vertex id of each local vertex.
+    pub global: Array<VertexId>,
     /// Positions of the local vertices.
-    pub positions: Vec<[f64; 3]>,
+    pub positions: Array<[f64; 3]>,
     /// Triangles in local ids, counter-clockwise seen from outside.
-    pub triangles: Vec<[u32; 3]>,
+    pub triangles: Array<[u32; 3]>,
     /// CSR offsets of each vertex's neighbours in `link`.
-    pub link_start: Vec<u32>,
+    pub link_start: Array<u32>,
     /// Neighbours of every vertex, counter-clockwise.
-    pub link: Vec<u32>,
-    /// The reverse of each half-edge.
-    pub twin: Vec<u32>,
+    pub link: Array<u32>,
     /// Faces whose orientation disagreed with the majority and were flipped.
     pub reoriented_faces: u64,
+}
+
+/// Orderable bits of a height: the order of [`f64::total_cmp`] as an integer order.
+fn height_key(h: f64) -> u64 {
+    let b = h.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | 1 << 63
+    }
 }
 
 impl Surface {
     /// The number of vertices.
     pub fn vertex_count(&self) -> usize {
         self.positions.len()
+    }
+
+    /// The store the surface's arrays come from (where later stages put theirs).
+    pub fn store(&self) -> &Store {
+        self.positions.store()
     }
 
     /// The neighbours of `v`, counter-clockwise.
@@ -61,7 +86,8 @@ impl Surface {
         ((2 - chi) / 2) as u32
     }
 
-    /// Extracts component `component` of `mesh` (numbered by [`crate::topology::components`]).
+    /// Extracts component `component` of `mesh` (numbered by [`crate::topology::components`]),
+    /// local ids in the order of the input ids.
     ///
     /// # Errors
     /// An input error naming the first offending element when the component is not a closed
@@ -69,77 +95,96 @@ impl Surface {
     /// faces form several fans, odd cycle of orientations).
     ///
     /// # Complexity
-    /// O(F log F) time (a sort of half-edges), about 60 bytes per triangle.
+    /// Linear time and about 30 bytes per triangle when the component is consistently
+    /// oriented; otherwise O(F log F) time (a sort of half-edges) and about 60 bytes per
+    /// triangle more.
     pub fn extract(
         mesh: &Mesh,
         labels: &Components,
         component: u32,
         path: &std::path::Path,
     ) -> Result<Surface> {
-        let mut global: Vec<VertexId> = (0..mesh.positions.len() as u32)
-            .filter(|&v| labels.of_vertex[v as usize] == component)
-            .collect();
-        global.sort_unstable();
-        let mut local = vec![u32::MAX; mesh.positions.len()];
+        Surface::build(mesh, labels, component, path, None)
+    }
+
+    /// [`Surface::extract`] with local ids in the order of height along the unit vector
+    /// `direction` (ties by input id): local id = sweep position.
+    ///
+    /// # Errors
+    /// As [`Surface::extract`].
+    ///
+    /// # Complexity
+    /// As [`Surface::extract`], plus a sort of 16-byte keys (sorted runs and a merge when
+    /// they exceed the store's budget).
+    pub fn extract_ordered(
+        mesh: &Mesh,
+        labels: &Components,
+        component: u32,
+        path: &std::path::Path,
+        direction: [f64; 3],
+    ) -> Result<Surface> {
+        Surface::build(mesh, labels, component, path, Some(direction))
+    }
+
+    fn build(
+        mesh: &Mesh,
+        labels: &Components,
+        component: u32,
+        path: &std::path::Path,
+        direction: Option<[f64; 3]>,
+    ) -> Result<Surface> {
+        let store = mesh.positions.store().clone();
+        let in_component = |v: usize| labels.of_vertex[v] == component;
+        let global: Array<VertexId> = match direction {
+            None => store
+                .collect((0..mesh.positions.len() as u32).filter(|&v| in_component(v as usize))),
+            Some(d) => {
+                let height = |p: &[f64; 3]| p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
+                let keys: Array<[u64; 2]> = store.collect(
+                    (0..mesh.positions.len())
+                        .filter(|&v| in_component(v))
+                        .map(|v| [height_key(height(&mesh.positions[v])), v as u64]),
+                );
+                let keys = sort::sort_records(keys, store.run_bytes());
+                store.from_fn(keys.len(), |i| keys[i][1] as u32)
+            }
+        };
+        let mut local: Array<u32> = store.filled(mesh.positions.len(), u32::MAX);
         for (i, &g) in global.iter().enumerate() {
             local[g as usize] = i as u32;
         }
-        let mut triangles: Vec<[u32; 3]> = mesh
-            .triangles
-            .iter()
-            .filter(|t| labels.of_triangle(t) == Some(component))
-            .map(|t| t.map(|v| local[v as usize]))
-            .collect();
-        let positions: Vec<[f64; 3]> = global.iter().map(|&g| mesh.positions[g as usize]).collect();
+        let mut triangles: Array<[u32; 3]> = store.collect(
+            mesh.triangles
+                .iter()
+                .filter(|t| labels.of_triangle(t) == Some(component))
+                .map(|t| t.map(|v| local[v as usize])),
+        );
+        drop(local);
+        let positions: Array<[f64; 3]> =
+            store.from_fn(global.len(), |i| mesh.positions[global[i] as usize]);
         let bad = |element: String, reason: String| {
             Error::input(path, Element::named(&element), Position::Unknown, reason)
         };
         let name = |v: u32| global[v as usize];
 
-        // Edges: closed and edge-manifold; orientation by parity union-find.
-        let table = EdgeTable::build(&triangles, |_| true);
-        let mut flips = ParityUnionFind::new(triangles.len());
-        for sides in table.iter() {
-            let (lo, hi) = (sides[0].lo(), sides[0].hi());
-            match sides.len() {
-                2 => {
-                    let same = sides[0].forward == sides[1].forward;
-                    if !flips.union(sides[0].face, sides[1].face, same as u8) {
+        let n = positions.len();
+        let mut reoriented = 0u64;
+        let (link_start, mut link) = match rotation_system(&store, n, &triangles) {
+            Ok(r) => r,
+            Err(_) => {
+                reoriented = orient(&mut triangles, component, &bad, &name)?;
+                match rotation_system(&store, n, &triangles) {
+                    Ok(r) => r,
+                    Err(v) => {
                         return Err(bad(
-                            format!("edge ({}, {})", name(lo), name(hi)),
-                            format!(
-                                "component {component} is not orientable (a Moebius band runs through this edge)"
-                            ),
-                        ));
+                            format!("vertex {}", name(v)),
+                            format!("non-manifold vertex in component {component}: its faces form more than one fan"),
+                        ))
                     }
                 }
-                1 => {
-                    return Err(bad(
-                        format!("edge ({}, {})", name(lo), name(hi)),
-                        format!("component {component} has a boundary (this edge has one face); the loop computation needs closed surfaces"),
-                    ))
-                }
-                k => {
-                    return Err(bad(
-                        format!("edge ({}, {})", name(lo), name(hi)),
-                        format!("non-manifold edge with {k} faces in component {component}"),
-                    ))
-                }
             }
-        }
-        let mut reoriented = 0u64;
-        let parity: Vec<u8> = (0..triangles.len() as u32)
-            .map(|f| flips.find(f).1)
-            .collect();
-        let ones = parity.iter().filter(|&&p| p == 1).count();
-        // Flip the minority, so that the report counts the faces that disagreed.
-        let flip_value = if ones * 2 > parity.len() { 0 } else { 1 };
-        for (t, &p) in triangles.iter_mut().zip(&parity) {
-            if p == flip_value {
-                t.swap(1, 2);
-                reoriented += 1;
-            }
-        }
+        };
+
         // Outward: a positive enclosed volume.
         let volume: f64 = triangles
             .iter()
@@ -150,86 +195,136 @@ impl Surface {
             })
             .sum();
         if volume < 0.0 {
-            for t in &mut triangles {
+            for t in triangles.iter_mut() {
                 t.swap(1, 2);
             }
-        }
-
-        // Rotation system: each face (a, b, c) says that, around a, b is followed by c.
-        let n = positions.len();
-        let mut degree = vec![0u32; n + 1];
-        for t in &triangles {
-            for &v in t {
-                degree[v as usize + 1] += 1;
-            }
-        }
-        let mut link_start = degree;
-        for i in 0..n {
-            link_start[i + 1] += link_start[i];
-        }
-        // (from, to) successor pairs per vertex, then chained into a cycle.
-        let mut pairs = vec![(0u32, 0u32); link_start[n] as usize];
-        let mut fill = link_start.clone();
-        for t in &triangles {
-            for k in 0..3 {
-                let v = t[k] as usize;
-                pairs[fill[v] as usize] = (t[(k + 1) % 3], t[(k + 2) % 3]);
-                fill[v] += 1;
-            }
-        }
-        let mut link = vec![0u32; pairs.len()];
-        for v in 0..n {
-            let range = link_start[v] as usize..link_start[v + 1] as usize;
-            let group = &mut pairs[range.clone()];
-            group.sort_unstable();
-            let d = group.len();
-            let mut x = group[0].0;
-            for k in 0..d {
-                link[range.start + k] = x;
-                let next = group.binary_search_by_key(&x, |p| p.0).map(|i| group[i].1);
-                match next {
-                    Ok(y) => x = y,
-                    Err(_) => unreachable!(
-                        "a closed edge-manifold surface has a successor for every neighbour"
-                    ),
-                }
-                if k + 1 < d && x == group[0].0 {
-                    return Err(bad(
-                        format!("vertex {}", name(v as u32)),
-                        format!("non-manifold vertex in component {component}: its faces form more than one fan"),
-                    ));
-                }
+            // Each ring, reversed, starting from the same neighbour.
+            for v in 0..n {
+                let ring = &mut link[link_start[v] as usize..link_start[v + 1] as usize];
+                ring[1..].reverse();
             }
         }
 
-        // Twins: sort half-edges by undirected key; the two of each edge pair up.
-        let mut keyed: Vec<(u64, u32)> = (0..n as u32)
-            .flat_map(|v| {
-                let link = &link;
-                (link_start[v as usize]..link_start[v as usize + 1]).map(move |h| {
-                    let w = link[h as usize];
-                    let key = ((v.min(w) as u64) << 32) | v.max(w) as u64;
-                    (key, h)
-                })
-            })
-            .collect();
-        keyed.sort_unstable();
-        let mut twin = vec![0u32; keyed.len()];
-        for pair in keyed.chunks_exact(2) {
-            debug_assert_eq!(pair[0].0, pair[1].0);
-            twin[pair[0].1 as usize] = pair[1].1;
-            twin[pair[1].1 as usize] = pair[0].1;
-        }
         Ok(Surface {
             global,
             positions,
             triangles,
             link_start,
             link,
-            twin,
             reoriented_faces: reoriented,
         })
     }
+}
+
+/// The rotation system of `triangles` as they are oriented: per vertex, its neighbours in
+/// the cyclic order the faces give. `Err(v)` names a vertex where that order is not a single
+/// cycle in which each neighbour comes once (a boundary, a non-manifold edge or vertex, or
+/// faces oriented against each other).
+fn rotation_system(
+    store: &Store,
+    n: usize,
+    triangles: &[[u32; 3]],
+) -> std::result::Result<(Array<u32>, Array<u32>), u32> {
+    let mut link_start: Array<u32> = store.zeroed(n + 1);
+    for t in triangles {
+        for &v in t {
+            link_start[v as usize + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        link_start[i + 1] += link_start[i];
+    }
+    // (from, to) successor pairs per vertex, then chained into a cycle.
+    let mut pairs: Array<[u32; 2]> = store.zeroed(link_start[n] as usize);
+    {
+        let mut fill: Array<u32> = store.from_fn(n, |i| link_start[i]);
+        for t in triangles {
+            for k in 0..3 {
+                let v = t[k] as usize;
+                pairs[fill[v] as usize] = [t[(k + 1) % 3], t[(k + 2) % 3]];
+                fill[v] += 1;
+            }
+        }
+    }
+    let mut link: Array<u32> = store.zeroed(pairs.len());
+    for v in 0..n {
+        let range = link_start[v] as usize..link_start[v + 1] as usize;
+        let group = &mut pairs[range.clone()];
+        group.sort_unstable();
+        let d = group.len();
+        if d == 0 {
+            return Err(v as u32);
+        }
+        let start = group[0][0];
+        let mut x = start;
+        for k in 0..d {
+            link[range.start + k] = x;
+            x = match group.binary_search_by_key(&x, |p| p[0]) {
+                Ok(i) => group[i][1],
+                Err(_) => return Err(v as u32),
+            };
+            // Back at the start before all d faces were passed: several cycles (or a
+            // repeated neighbour); not back after d: no cycle through the start.
+            if (x == start) != (k + 1 == d) {
+                return Err(v as u32);
+            }
+        }
+    }
+    Ok((link_start, link))
+}
+
+/// Checks that `triangles` form a closed edge-manifold orientable surface and flips the
+/// minority of faces that disagree with their neighbours; returns how many were flipped.
+fn orient(
+    triangles: &mut [[u32; 3]],
+    component: u32,
+    bad: &impl Fn(String, String) -> Error,
+    name: &impl Fn(u32) -> VertexId,
+) -> Result<u64> {
+    let table = EdgeTable::build(triangles, |_| true);
+    let mut flips = ParityUnionFind::new(triangles.len());
+    for sides in table.iter() {
+        let (lo, hi) = (sides[0].lo(), sides[0].hi());
+        match sides.len() {
+            2 => {
+                let same = sides[0].forward == sides[1].forward;
+                if !flips.union(sides[0].face, sides[1].face, same as u8) {
+                    return Err(bad(
+                        format!("edge ({}, {})", name(lo), name(hi)),
+                        format!(
+                            "component {component} is not orientable (a Moebius band runs through this edge)"
+                        ),
+                    ));
+                }
+            }
+            1 => {
+                return Err(bad(
+                    format!("edge ({}, {})", name(lo), name(hi)),
+                    format!("component {component} has a boundary (this edge has one face); the loop computation needs closed surfaces"),
+                ))
+            }
+            k => {
+                return Err(bad(
+                    format!("edge ({}, {})", name(lo), name(hi)),
+                    format!("non-manifold edge with {k} faces in component {component}"),
+                ))
+            }
+        }
+    }
+    let parity: Vec<u8> = (0..triangles.len() as u32)
+        .map(|f| flips.find(f).1)
+        .collect();
+    let ones = parity.iter().filter(|&&p| p == 1).count();
+    // Flip the minority, so that the report counts the faces that disagreed.
+    let flip_value = if ones * 2 > parity.len() { 0 } else { 1 };
+    let mut reoriented = 0;
+    for (t, &p) in triangles.iter_mut().zip(&parity) {
+        if p == flip_value {
+            t.swap(1, 2);
+            reoriented += 1;
+        }
+    }
+    Ok(reoriented)
 }
 
 #[cfg(test)]
@@ -243,9 +338,10 @@ mod tests {
                 [1.0, 0.0, 0.0],
                 [0.0, 1.0, 0.0],
                 [0.0, 0.0, 1.0],
-            ],
+            ]
+            .into(),
             // Inward-facing and one face flipped: both must be repaired.
-            triangles: vec![[0, 1, 2], [0, 3, 1], [1, 3, 2], [0, 3, 2]],
+            triangles: vec![[0, 1, 2], [0, 3, 1], [1, 3, 2], [0, 3, 2]].into(),
             polygons: 4,
         }
     }
@@ -280,9 +376,7 @@ mod tests {
             }
             for h in s.half_edges(v) {
                 let w = s.link[h as usize];
-                let t = s.twin[h as usize];
-                assert_eq!(s.link[t as usize], v);
-                assert!(s.half_edges(w).contains(&t));
+                assert!(s.neighbours(w).contains(&v));
             }
         }
     }

@@ -1,18 +1,25 @@
 //! A compact union-find over `u32` ids, with path halving and union by size.
 
+use crate::storage::{Array, Store};
+
 /// Disjoint sets over `0..n`.
 #[derive(Debug, Clone)]
 pub struct UnionFind {
-    parent: Vec<u32>,
-    size: Vec<u32>,
+    parent: Array<u32>,
+    size: Array<u32>,
 }
 
 impl UnionFind {
     /// `n` singleton sets.
     pub fn new(n: usize) -> Self {
+        UnionFind::new_in(&Store::in_memory(), n)
+    }
+
+    /// `n` singleton sets, the arrays from `store`.
+    pub fn new_in(store: &Store, n: usize) -> Self {
         UnionFind {
-            parent: (0..n as u32).collect(),
-            size: vec![1; n],
+            parent: store.from_fn(n, |i| i as u32),
+            size: store.filled(n, 1),
         }
     }
 

@@ -774,8 +774,8 @@ mod tests {
 
     fn mesh_of(s: &Shape) -> Mesh {
         Mesh {
-            positions: s.positions.clone(),
-            triangles: s.faces.clone(),
+            positions: s.positions.clone().into(),
+            triangles: s.faces.clone().into(),
             polygons: s.faces.len() as u64,
         }
     }

@@ -38,8 +38,8 @@ fn shapes() -> Vec<(String, Shape)> {
 fn generated_shapes_are_closed_manifold_oriented_surfaces_of_the_claimed_genus() {
     for (name, s) in shapes() {
         let mesh = Mesh {
-            positions: s.positions.clone(),
-            triangles: s.faces.clone(),
+            positions: s.positions.clone().into(),
+            triangles: s.faces.clone().into(),
             polygons: s.faces.len() as u64,
         };
         let info = analyze(&mesh);

@@ -73,8 +73,8 @@ fn lifted_and_dual_loops_are_a_basis_of_h1() {
     for shape in shapes() {
         let mesh = Mesh {
             polygons: shape.faces.len() as u64,
-            positions: shape.positions.clone(),
-            triangles: shape.faces.clone(),
+            positions: shape.positions.clone().into(),
+            triangles: shape.faces.clone().into(),
         };
         let surface = Surface::extract(&mesh, &components(&mesh), 0, "t".as_ref()).unwrap();
         for dir in [reeb::DEFAULT_DIRECTION, [0.0, 0.0, 1.0], [0.3, -0.9, 0.1]] {

@@ -14,8 +14,8 @@ use super::util::{hantun, shared_meshes};
 fn mesh_of(s: &Shape) -> Mesh {
     Mesh {
         polygons: s.faces.len() as u64,
-        positions: s.positions.clone(),
-        triangles: s.faces.clone(),
+        positions: s.positions.clone().into(),
+        triangles: s.faces.clone().into(),
     }
 }
 

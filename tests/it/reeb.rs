@@ -11,8 +11,8 @@ use super::util::shared_meshes;
 fn surface_of(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Surface {
     let mesh = Mesh {
         polygons: triangles.len() as u64,
-        positions,
-        triangles,
+        positions: positions.into(),
+        triangles: triangles.into(),
     };
     let labels = components(&mesh);
     Surface::extract(&mesh, &labels, 0, "test".as_ref()).unwrap()

@@ -10,8 +10,8 @@ use hantun_gen::{Shape, TorusParams};
 fn mesh_of(s: &Shape) -> Mesh {
     Mesh {
         polygons: s.faces.len() as u64,
-        positions: s.positions.clone(),
-        triangles: s.faces.clone(),
+        positions: s.positions.clone().into(),
+        triangles: s.faces.clone().into(),
     }
 }
 

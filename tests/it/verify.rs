@@ -629,7 +629,7 @@ fn components_holes_and_the_reference_loops() {
                 .iter()
                 .map(|q| q.map(|c| c as f32 as f64))
                 .collect(),
-            triangles: s.faces.clone(),
+            triangles: s.faces.clone().into(),
             polygons: s.faces.len() as u64,
         };
         let reference = hantun::verify::reference_loops(&mesh, Path::new("r.json")).unwrap();

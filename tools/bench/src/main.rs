@@ -131,6 +131,7 @@ fn info(file: &std::path::Path) -> hantun::Result<()> {
 
 fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     use hantun::{loops, reeb, topology};
+    let start = Instant::now();
     let mut t = Instant::now();
     let mut lap = |what: &str, n: f64| {
         let s = t.elapsed().as_secs_f64();
@@ -141,12 +142,29 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     let f = mesh.triangles.len() as f64;
     lap("read", f);
     let labels = topology::components(&mesh);
-    let surface = topology::surface::Surface::extract(&mesh, &labels, 0, file)?;
-    lap("components + surface", f);
-    let (order, rank) = reeb::height_order(&surface, reeb::DEFAULT_DIRECTION);
-    lap("height order", f);
+    lap("components", f);
+    let surface = topology::surface::Surface::extract_ordered(
+        &mesh,
+        &labels,
+        0,
+        file,
+        reeb::DEFAULT_DIRECTION,
+    )?;
+    drop(mesh);
+    lap("height sort + surface", f);
+    // Local ids are sweep positions.
+    let order: Vec<u32> = (0..surface.vertex_count() as u32).collect();
+    let rank = order.clone();
     let (graph, stats, _) = reeb::sweep::run(&surface, &order, &rank, None);
     lap("step 1: sweep (Reeb graph)", f);
+    let reeb_stage = start.elapsed().as_secs_f64();
+    println!(
+        "{:<28} {reeb_stage:>8.3} s  {:>7.2} M triangles/s  (read to Reeb graph, {} threads)",
+        "reeb stage",
+        f / reeb_stage / 1e6,
+        rayon::current_num_threads()
+    );
+    lap("(report)", 0.0);
     let cycles = loops::cycle_basis(&graph, &rank);
     lap("step 2: cycle basis", f);
     let initial = loops::lift(&surface, &graph, &order, &rank, &cycles);

@@ -1,0 +1,694 @@
+//! Large arrays that live on the heap or in a spill file, behind one slice type.
+//!
+//! Every array whose length grows with the mesh (positions, triangles, adjacency, sort keys,
+//! per-vertex labels, the scratch of the shortest-path trees) is an [`Array`] allocated from a
+//! [`Store`]. The store decides where it lives: on the heap while the arrays it has handed out
+//! fit its heap share of the memory budget, otherwise in an unnamed file in the work
+//! directory, mapped shared, as fixed-width little-endian records. A shared file mapping is
+//! page cache, not anonymous memory: the kernel writes its pages back and drops them under
+//! pressure, and it does not count against `RLIMIT_DATA`.
+//!
+//! The algorithms only ever see `&[T]` and `&mut [T]`, so a computation gives the same bytes
+//! whichever backing each array has: bounded-memory runs are the in-memory code path.
+//!
+//! Spill files are created with `O_TMPFILE` (through [`tempfile::tempfile_in`]): they have no
+//! name, so a killed process leaves nothing behind in the work directory and no other process
+//! can open them.
+
+use std::fmt;
+use std::fs::File;
+use std::ops::{Deref, DerefMut};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+use bytemuck::Pod;
+
+use crate::error::{Error, Result};
+
+/// Where the [`Array`]s of one computation live, and how much of the heap they may take.
+///
+/// Cheap to clone (a reference count); clones share the accounting.
+#[derive(Clone)]
+pub struct Store(Arc<Inner>);
+
+struct Inner {
+    /// Bytes of arrays allowed on the heap at once (`u64::MAX`: no limit).
+    heap_limit: u64,
+    heap_used: AtomicU64,
+    heap_peak: AtomicU64,
+    spilled: AtomicU64,
+    spilled_now: AtomicU64,
+    spilled_peak: AtomicU64,
+    /// Arrays that should have spilled but whose file could not be made.
+    fallbacks: AtomicU64,
+    dir: Option<WorkDir>,
+}
+
+/// The directory of spill files.
+enum WorkDir {
+    /// A fresh directory that the store removes when its last clone is dropped.
+    Temp(Mutex<Option<tempfile::TempDir>>, PathBuf),
+    /// A directory the user named; only unnamed files are made in it.
+    Given(PathBuf),
+}
+
+impl WorkDir {
+    fn path(&self) -> &Path {
+        match self {
+            WorkDir::Temp(_, p) | WorkDir::Given(p) => p,
+        }
+    }
+}
+
+/// Figures of a store's use, for `--stats`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StoreStats {
+    /// The most bytes of arrays on the heap at once.
+    pub heap_peak: u64,
+    /// Bytes of arrays that went to spill files, in all.
+    pub spilled: u64,
+    /// The most bytes of arrays in spill files at once.
+    pub spilled_peak: u64,
+    /// Arrays that could not be spilled (the file could not be made) and stayed on the heap.
+    pub fallbacks: u64,
+}
+
+impl fmt::Debug for Store {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Store")
+            .field("heap_limit", &self.0.heap_limit)
+            .field("work_dir", &self.work_dir())
+            .finish()
+    }
+}
+
+impl Default for Store {
+    fn default() -> Self {
+        Store::in_memory()
+    }
+}
+
+impl Store {
+    /// A store that keeps every array on the heap.
+    pub fn in_memory() -> Store {
+        Store::with(u64::MAX, None)
+    }
+
+    fn with(heap_limit: u64, dir: Option<WorkDir>) -> Store {
+        Store(Arc::new(Inner {
+            heap_limit,
+            heap_used: AtomicU64::new(0),
+            heap_peak: AtomicU64::new(0),
+            spilled: AtomicU64::new(0),
+            spilled_now: AtomicU64::new(0),
+            spilled_peak: AtomicU64::new(0),
+            fallbacks: AtomicU64::new(0),
+            dir,
+        }))
+    }
+
+    /// A store whose heap arrays stay under `heap_limit` bytes; larger demands go to unnamed
+    /// files in `work_dir`, or in a fresh temporary directory (removed when the store is
+    /// dropped) when `work_dir` is `None`.
+    ///
+    /// # Errors
+    /// [`Error::Options`] when the directory does not exist or a file cannot be made in it.
+    pub fn bounded(heap_limit: u64, work_dir: Option<&Path>) -> Result<Store> {
+        let dir = match work_dir {
+            Some(p) => {
+                if !p.is_dir() {
+                    return Err(Error::Options(format!(
+                        "the work directory {} does not exist",
+                        p.display()
+                    )));
+                }
+                WorkDir::Given(p.to_path_buf())
+            }
+            None => {
+                let t = tempfile::Builder::new()
+                    .prefix("hantun-")
+                    .tempdir()
+                    .map_err(|e| {
+                        Error::Options(format!("cannot make a temporary work directory: {e}"))
+                    })?;
+                let p = t.path().to_path_buf();
+                WorkDir::Temp(Mutex::new(Some(t)), p)
+            }
+        };
+        // Fail now rather than at the first spill.
+        tempfile::tempfile_in(dir.path()).map_err(|e| {
+            Error::Options(format!(
+                "cannot make files in the work directory {}: {e}",
+                dir.path().display()
+            ))
+        })?;
+        Ok(Store::with(heap_limit, Some(dir)))
+    }
+
+    /// The largest run an external sort should sort at once: a quarter of the heap share
+    /// (no limit for an in-memory store).
+    pub fn run_bytes(&self) -> u64 {
+        if self.0.dir.is_none() {
+            u64::MAX
+        } else {
+            self.0.heap_limit / 4
+        }
+    }
+
+    /// The directory of spill files, if the store may spill.
+    pub fn work_dir(&self) -> Option<&Path> {
+        self.0.dir.as_ref().map(WorkDir::path)
+    }
+
+    /// Removes the temporary work directory now (it is empty: spill files have no name).
+    /// Used by an interrupt handler, which cannot wait for the store to be dropped.
+    pub fn remove_work_dir(&self) {
+        if let Some(WorkDir::Temp(t, _)) = &self.0.dir {
+            if let Ok(mut t) = t.lock() {
+                t.take();
+            }
+        }
+    }
+
+    /// The store's figures so far.
+    pub fn stats(&self) -> StoreStats {
+        StoreStats {
+            heap_peak: self.0.heap_peak.load(Ordering::Relaxed),
+            spilled: self.0.spilled.load(Ordering::Relaxed),
+            spilled_peak: self.0.spilled_peak.load(Ordering::Relaxed),
+            fallbacks: self.0.fallbacks.load(Ordering::Relaxed),
+        }
+    }
+
+    /// `n` zeroed records.
+    pub fn zeroed<T: Pod>(&self, n: usize) -> Array<T> {
+        let mut a = Array {
+            data: Data::Heap(Vec::new()),
+            len: 0,
+            charged: 0,
+            store: self.clone(),
+        };
+        a.reserve_exact(n);
+        match &mut a.data {
+            Data::Heap(v) => v.resize(n, T::zeroed()),
+            // A new file reads as zeros.
+            Data::File { .. } => {}
+        }
+        a.len = n;
+        a
+    }
+
+    /// `n` copies of `value`.
+    pub fn filled<T: Pod>(&self, n: usize, value: T) -> Array<T> {
+        let mut a = self.zeroed(n);
+        if bytemuck::bytes_of(&value).iter().any(|&b| b != 0) {
+            a.fill(value);
+        }
+        a
+    }
+
+    /// An empty array with room for `n` records.
+    pub fn with_capacity<T: Pod>(&self, n: usize) -> Array<T> {
+        let mut a = Array {
+            data: Data::Heap(Vec::new()),
+            len: 0,
+            charged: 0,
+            store: self.clone(),
+        };
+        a.reserve_exact(n);
+        a
+    }
+
+    /// The records of `v`, moved to a file when they do not fit the heap share.
+    pub fn from_vec<T: Pod>(&self, v: Vec<T>) -> Array<T> {
+        let bytes = byte_len::<T>(v.capacity());
+        if self.take_heap(bytes) {
+            return Array {
+                len: v.len(),
+                data: Data::Heap(v),
+                charged: bytes,
+                store: self.clone(),
+            };
+        }
+        let mut a = self.with_capacity(v.len());
+        a.extend_from_slice(&v);
+        a
+    }
+
+    /// The records `f(0), f(1), ..., f(n - 1)`.
+    pub fn from_fn<T: Pod>(&self, n: usize, mut f: impl FnMut(usize) -> T) -> Array<T> {
+        let mut a = self.zeroed(n);
+        for (i, x) in a.iter_mut().enumerate() {
+            *x = f(i);
+        }
+        a
+    }
+
+    /// The records of `it`, in order.
+    pub fn collect<T: Pod>(&self, it: impl IntoIterator<Item = T>) -> Array<T> {
+        let it = it.into_iter();
+        let mut a = self.with_capacity(it.size_hint().0);
+        for x in it {
+            a.push(x);
+        }
+        a
+    }
+
+    fn take_heap(&self, bytes: u64) -> bool {
+        let inner = &self.0;
+        if inner.dir.is_none() || inner.heap_limit == u64::MAX {
+            inner.heap_used.fetch_add(bytes, Ordering::Relaxed);
+            note_peak(&inner.heap_peak, &inner.heap_used);
+            return true;
+        }
+        let mut used = inner.heap_used.load(Ordering::Relaxed);
+        loop {
+            if used.saturating_add(bytes) > inner.heap_limit {
+                return false;
+            }
+            match inner.heap_used.compare_exchange_weak(
+                used,
+                used + bytes,
+                Ordering::Relaxed,
+                Ordering::Relaxed,
+            ) {
+                Ok(_) => {
+                    note_peak(&inner.heap_peak, &inner.heap_used);
+                    return true;
+                }
+                Err(now) => used = now,
+            }
+        }
+    }
+
+    fn give_heap(&self, bytes: u64) {
+        self.0.heap_used.fetch_sub(bytes, Ordering::Relaxed);
+    }
+
+    /// A spill file of `bytes` bytes (at least one page, so that it can be mapped).
+    fn spill_file(&self, bytes: u64) -> Option<(File, memmap2::MmapMut)> {
+        let dir = self.0.dir.as_ref()?;
+        let bytes = bytes.max(4096);
+        let make = || -> std::io::Result<(File, memmap2::MmapMut)> {
+            let file = tempfile::tempfile_in(dir.path())?;
+            file.set_len(bytes)?;
+            // SAFETY: the file is unnamed (O_TMPFILE) and private to this process, so no
+            // other process can change or truncate it while it is mapped; it is only resized
+            // through `Array::grow`, which drops the old map first.
+            let map = unsafe { memmap2::MmapMut::map_mut(&file)? };
+            Ok((file, map))
+        };
+        match make() {
+            Ok(x) => {
+                let inner = &self.0;
+                inner.spilled.fetch_add(bytes, Ordering::Relaxed);
+                inner.spilled_now.fetch_add(bytes, Ordering::Relaxed);
+                note_peak(&inner.spilled_peak, &inner.spilled_now);
+                Some(x)
+            }
+            Err(_) => {
+                self.0.fallbacks.fetch_add(1, Ordering::Relaxed);
+                None
+            }
+        }
+    }
+}
+
+fn note_peak(peak: &AtomicU64, now: &AtomicU64) {
+    peak.fetch_max(now.load(Ordering::Relaxed), Ordering::Relaxed);
+}
+
+fn byte_len<T>(n: usize) -> u64 {
+    (n as u64).saturating_mul(std::mem::size_of::<T>() as u64)
+}
+
+/// A growable array of plain records on the heap or in a mapped spill file (see the
+/// [module docs](self)); it dereferences to a slice.
+pub struct Array<T: Pod> {
+    data: Data<T>,
+    len: usize,
+    /// Heap bytes charged to the store for this array.
+    charged: u64,
+    store: Store,
+}
+
+enum Data<T> {
+    Heap(Vec<T>),
+    File { file: File, map: memmap2::MmapMut },
+}
+
+impl<T: Pod> Array<T> {
+    /// Records that fit without growing.
+    pub fn capacity(&self) -> usize {
+        match &self.data {
+            Data::Heap(v) => v.capacity(),
+            Data::File { map, .. } => map.len() / std::mem::size_of::<T>().max(1),
+        }
+    }
+
+    /// Whether the records live in a spill file.
+    pub fn is_spilled(&self) -> bool {
+        matches!(self.data, Data::File { .. })
+    }
+
+    /// The store the array came from.
+    pub fn store(&self) -> &Store {
+        &self.store
+    }
+
+    /// Makes room for at least `extra` more records (amortized doubling).
+    pub fn reserve(&mut self, extra: usize) {
+        let need = self.len.saturating_add(extra);
+        if need > self.capacity() {
+            self.grow(need.max(self.capacity().saturating_mul(2)).max(8));
+        }
+    }
+
+    fn reserve_exact(&mut self, n: usize) {
+        if n > self.capacity() {
+            self.grow(n);
+        }
+    }
+
+    /// Moves the records into storage for `cap` records: a bigger heap vector while the
+    /// store's heap share allows, otherwise a (bigger) spill file.
+    fn grow(&mut self, cap: usize) {
+        let size = std::mem::size_of::<T>();
+        if size == 0 {
+            return;
+        }
+        let new_bytes = byte_len::<T>(cap);
+        match &mut self.data {
+            Data::Heap(v) => {
+                if self.store.take_heap(new_bytes) {
+                    v.reserve_exact(cap - v.len());
+                    self.store.give_heap(self.charged);
+                    self.charged = new_bytes;
+                    return;
+                }
+                match self.store.spill_file(new_bytes) {
+                    Some((file, mut map)) => {
+                        map[..v.len() * size].copy_from_slice(bytemuck::cast_slice(v));
+                        self.store.give_heap(self.charged);
+                        self.charged = 0;
+                        self.data = Data::File { file, map };
+                    }
+                    None => {
+                        // No file could be made: stay on the heap (counted as a fallback).
+                        self.store.take_heap_unchecked(new_bytes);
+                        v.reserve_exact(cap - v.len());
+                        self.store.give_heap(self.charged);
+                        self.charged = new_bytes;
+                    }
+                }
+            }
+            Data::File { file, map } => {
+                let old_bytes = map.len() as u64;
+                let bytes = new_bytes.max(4096).max(old_bytes);
+                let grown = map
+                    .flush_async()
+                    .and_then(|_| file.set_len(bytes))
+                    .and_then(|_| {
+                        // SAFETY: as in `Store::spill_file`; the file was only extended, and the
+                        // old map is replaced (and so unmapped) right after.
+                        unsafe { memmap2::MmapMut::map_mut(&*file) }
+                    });
+                match grown {
+                    Ok(m) => {
+                        let inner = &self.store.0;
+                        inner
+                            .spilled
+                            .fetch_add(bytes - old_bytes, Ordering::Relaxed);
+                        inner
+                            .spilled_now
+                            .fetch_add(bytes - old_bytes, Ordering::Relaxed);
+                        note_peak(&inner.spilled_peak, &inner.spilled_now);
+                        *map = m;
+                    }
+                    Err(_) => {
+                        // Move to the heap rather than fail (counted as a fallback).
+                        self.store.0.fallbacks.fetch_add(1, Ordering::Relaxed);
+                        let mut v: Vec<T> = Vec::with_capacity(cap);
+                        v.extend_from_slice(bytemuck::cast_slice(&map[..self.len * size]));
+                        self.store.take_heap_unchecked(new_bytes);
+                        self.charged = new_bytes;
+                        self.release_file();
+                        self.data = Data::Heap(v);
+                    }
+                }
+            }
+        }
+    }
+
+    fn release_file(&mut self) {
+        if let Data::File { map, .. } = &self.data {
+            let bytes = map.len() as u64;
+            self.store.0.spilled_now.fetch_sub(bytes, Ordering::Relaxed);
+        }
+    }
+
+    /// Appends a record.
+    #[inline]
+    pub fn push(&mut self, x: T) {
+        if let Data::Heap(v) = &mut self.data {
+            if v.len() < v.capacity() {
+                v.push(x);
+                self.len += 1;
+                return;
+            }
+        }
+        if self.len == self.capacity() {
+            self.reserve(1);
+        }
+        match &mut self.data {
+            Data::Heap(v) => v.push(x),
+            Data::File { map, .. } => {
+                let size = std::mem::size_of::<T>();
+                map[self.len * size..(self.len + 1) * size].copy_from_slice(bytemuck::bytes_of(&x));
+            }
+        }
+        self.len += 1;
+    }
+
+    /// Appends the records of `xs`.
+    pub fn extend_from_slice(&mut self, xs: &[T]) {
+        self.reserve(xs.len());
+        match &mut self.data {
+            Data::Heap(v) => v.extend_from_slice(xs),
+            Data::File { map, .. } => {
+                let size = std::mem::size_of::<T>();
+                map[self.len * size..(self.len + xs.len()) * size]
+                    .copy_from_slice(bytemuck::cast_slice(xs));
+            }
+        }
+        self.len += xs.len();
+    }
+
+    /// Shortens the array to `n` records (no effect when it is not longer).
+    pub fn truncate(&mut self, n: usize) {
+        if n < self.len {
+            if let Data::Heap(v) = &mut self.data {
+                v.truncate(n);
+            }
+            self.len = n;
+        }
+    }
+
+    /// Removes and returns the last record.
+    pub fn pop(&mut self) -> Option<T> {
+        let last = self.last().copied()?;
+        self.truncate(self.len - 1);
+        Some(last)
+    }
+
+    /// Removes every record (the storage is kept).
+    pub fn clear(&mut self) {
+        self.truncate(0);
+    }
+
+    /// The records as a heap vector (a copy when they are spilled).
+    pub fn into_vec(mut self) -> Vec<T> {
+        match std::mem::replace(&mut self.data, Data::Heap(Vec::new())) {
+            Data::Heap(v) => {
+                self.store.give_heap(std::mem::take(&mut self.charged));
+                v
+            }
+            d @ Data::File { .. } => {
+                self.data = d;
+                self.to_vec()
+            }
+        }
+    }
+}
+
+impl Store {
+    fn take_heap_unchecked(&self, bytes: u64) {
+        self.0.heap_used.fetch_add(bytes, Ordering::Relaxed);
+        note_peak(&self.0.heap_peak, &self.0.heap_used);
+    }
+}
+
+impl<T: Pod> Drop for Array<T> {
+    fn drop(&mut self) {
+        match &self.data {
+            Data::Heap(_) => self.store.give_heap(self.charged),
+            Data::File { .. } => self.release_file(),
+        }
+    }
+}
+
+impl<T: Pod> Deref for Array<T> {
+    type Target = [T];
+    #[inline]
+    fn deref(&self) -> &[T] {
+        match &self.data {
+            Data::Heap(v) => v,
+            Data::File { map, .. } => {
+                bytemuck::cast_slice(&map[..self.len * std::mem::size_of::<T>()])
+            }
+        }
+    }
+}
+
+impl<T: Pod> DerefMut for Array<T> {
+    #[inline]
+    fn deref_mut(&mut self) -> &mut [T] {
+        match &mut self.data {
+            Data::Heap(v) => v,
+            Data::File { map, .. } => {
+                bytemuck::cast_slice_mut(&mut map[..self.len * std::mem::size_of::<T>()])
+            }
+        }
+    }
+}
+
+impl<T: Pod> Clone for Array<T> {
+    fn clone(&self) -> Self {
+        let mut a = self.store.with_capacity(self.len);
+        a.extend_from_slice(self);
+        a
+    }
+}
+
+impl<T: Pod + fmt::Debug> fmt::Debug for Array<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
+impl<T: Pod + PartialEq> PartialEq for Array<T> {
+    fn eq(&self, other: &Self) -> bool {
+        **self == **other
+    }
+}
+
+impl<T: Pod + Eq> Eq for Array<T> {}
+
+impl<T: Pod + PartialEq> PartialEq<Vec<T>> for Array<T> {
+    fn eq(&self, other: &Vec<T>) -> bool {
+        **self == other[..]
+    }
+}
+
+impl<T: Pod> Default for Array<T> {
+    fn default() -> Self {
+        Store::in_memory().with_capacity(0)
+    }
+}
+
+impl<T: Pod> From<Vec<T>> for Array<T> {
+    /// A heap array of an in-memory store.
+    fn from(v: Vec<T>) -> Self {
+        Store::in_memory().from_vec(v)
+    }
+}
+
+impl<T: Pod> Extend<T> for Array<T> {
+    fn extend<I: IntoIterator<Item = T>>(&mut self, it: I) {
+        for x in it {
+            self.push(x);
+        }
+    }
+}
+
+impl<T: Pod> FromIterator<T> for Array<T> {
+    fn from_iter<I: IntoIterator<Item = T>>(it: I) -> Self {
+        Store::in_memory().collect(it)
+    }
+}
+
+impl<'a, T: Pod> IntoIterator for &'a Array<T> {
+    type Item = &'a T;
+    type IntoIter = std::slice::Iter<'a, T>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spills_past_the_heap_share_and_reads_back_the_same() {
+        let store = Store::bounded(1 << 10, None).unwrap();
+        let small: Array<u32> = store.filled(16, 7);
+        assert!(!small.is_spilled());
+        let mut big: Array<u64> = store.filled(10_000, 3);
+        assert!(big.is_spilled());
+        assert!(big.iter().all(|&x| x == 3));
+        for i in 0..50_000u64 {
+            big.push(i);
+        }
+        assert_eq!(big.len(), 60_000);
+        assert_eq!(big[10_000 + 49_999], 49_999);
+        big.sort_unstable();
+        assert_eq!(big[0], 0);
+        let s = store.stats();
+        assert!(s.spilled >= 60_000 * 8, "{s:?}");
+        assert_eq!(s.fallbacks, 0);
+        drop(big);
+        assert_eq!(store.0.spilled_now.load(Ordering::Relaxed), 0);
+        drop(small);
+        assert_eq!(store.0.heap_used.load(Ordering::Relaxed), 0);
+    }
+
+    #[test]
+    fn heap_arrays_grow_into_files() {
+        let store = Store::bounded(4096, None).unwrap();
+        let mut a: Array<[u32; 3]> = store.with_capacity(0);
+        for i in 0..10_000u32 {
+            a.push([i, i + 1, i + 2]);
+        }
+        assert!(a.is_spilled());
+        assert!(a
+            .iter()
+            .enumerate()
+            .all(|(i, t)| t[0] == i as u32 && t[2] == i as u32 + 2));
+        let b = a.clone();
+        assert_eq!(a, b);
+        assert_eq!(a.into_vec().len(), 10_000);
+    }
+
+    #[test]
+    fn the_temporary_directory_goes_with_the_store() {
+        let store = Store::bounded(0, None).unwrap();
+        let dir = store.work_dir().unwrap().to_path_buf();
+        assert!(dir.is_dir());
+        let a: Array<u8> = store.zeroed(100_000);
+        assert!(a.is_spilled());
+        // Spill files have no name.
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+        drop(store);
+        assert!(dir.is_dir(), "arrays still hold the store");
+        drop(a);
+        assert!(!dir.exists());
+    }
+
+    #[test]
+    fn a_missing_work_directory_is_an_options_error() {
+        let e = Store::bounded(0, Some(Path::new("/nonexistent/hantun"))).unwrap_err();
+        assert!(e.to_string().contains("/nonexistent/hantun"), "{e}");
+    }
+}
