@@ -39,6 +39,8 @@ use std::fmt;
 
 use rayon::prelude::*;
 
+use crate::storage::{Array, Store};
+
 const NONE: u32 = u32::MAX;
 
 /// A consecutive pair of a walk that is not an edge of the surface.
@@ -72,23 +74,23 @@ pub struct Annotation {
     genus: usize,
     words: usize,
     /// Edges as `[lo, hi]`, sorted.
-    edges: Vec<[u32; 2]>,
+    edges: Array<[u32; 2]>,
     /// The two faces of each edge, the smaller first.
-    edge_faces: Vec<[u32; 2]>,
+    edge_faces: Array<[u32; 2]>,
     /// The edge of side `k` (corners `k`, `k + 1`) of each face.
-    face_edges: Vec<[u32; 3]>,
+    face_edges: Array<[u32; 3]>,
     /// `adj[adj_start[v]..adj_start[v + 1]]`: `(neighbour, edge)` sorted by neighbour.
-    adj_start: Vec<u32>,
-    adj: Vec<(u32, u32)>,
+    adj_start: Array<u32>,
+    adj: Array<[u32; 2]>,
     /// Row of `table` holding the edge's annotation; `NONE` for tree edges (zero).
-    slot: Vec<u32>,
-    table: Vec<u64>,
+    slot: Array<u32>,
+    table: Array<u64>,
     zero: Vec<u64>,
     /// The left-over edge of each basis cycle.
     leftover: Vec<u32>,
     /// Parent of each vertex in T (`NONE` for roots and unused vertices), and its depth.
-    parent: Vec<u32>,
-    depth: Vec<u32>,
+    parent: Array<u32>,
+    depth: Array<u32>,
 }
 
 impl Annotation {
@@ -108,6 +110,14 @@ impl Annotation {
     /// # Complexity
     /// O(F log F + g F) time; memory as in the [module docs](self).
     pub fn new(positions_len: usize, triangles: &[[u32; 3]]) -> Annotation {
+        Annotation::new_in(&Store::in_memory(), positions_len, triangles)
+    }
+
+    /// [`Annotation::new`] with its arrays (and the temporary ones) from `store`.
+    ///
+    /// # Panics
+    /// As [`Annotation::new`].
+    pub fn new_in(store: &Store, positions_len: usize, triangles: &[[u32; 3]]) -> Annotation {
         let nv = positions_len;
         let nf = triangles.len();
         assert!(
@@ -115,10 +125,11 @@ impl Annotation {
             "annotation: too many edges for u32 ids"
         );
         // Half-edges keyed by their vertex pair: a sort groups the two sides of each edge.
-        let mut half: Vec<(u64, u32)> = triangles
-            .par_iter()
+        let mut half: Array<[u64; 2]> = store.zeroed(3 * nf);
+        half.par_chunks_mut(3)
+            .zip(triangles.par_iter())
             .enumerate()
-            .flat_map_iter(|(f, t)| {
+            .for_each(|(f, (out, t))| {
                 assert!(
                     t.iter().all(|&v| (v as usize) < nv),
                     "annotation: triangle {f} {t:?} has a vertex out of range"
@@ -127,23 +138,22 @@ impl Annotation {
                     t[0] != t[1] && t[1] != t[2] && t[0] != t[2],
                     "annotation: triangle {f} {t:?} is degenerate"
                 );
-                (0..3).map(move |k| {
+                for k in 0..3 {
                     let (a, b) = (t[k], t[(k + 1) % 3]);
                     let (lo, hi) = (a.min(b), a.max(b));
-                    (((lo as u64) << 32) | hi as u64, (f * 3 + k) as u32)
-                })
-            })
-            .collect();
+                    out[k] = [((lo as u64) << 32) | hi as u64, (f * 3 + k) as u64];
+                }
+            });
         half.par_sort_unstable();
         let ne = half.len() / 2;
-        let mut edges = Vec::with_capacity(ne);
-        let mut edge_faces = Vec::with_capacity(ne);
-        let mut face_edges = vec![[NONE; 3]; nf];
+        let mut edges: Array<[u32; 2]> = store.with_capacity(ne);
+        let mut edge_faces: Array<[u32; 2]> = store.with_capacity(ne);
+        let mut face_edges: Array<[u32; 3]> = store.filled(nf, [NONE; 3]);
         let mut i = 0;
         while i < half.len() {
-            let key = half[i].0;
+            let key = half[i][0];
             let mut j = i + 1;
-            while j < half.len() && half[j].0 == key {
+            while j < half.len() && half[j][0] == key {
                 j += 1;
             }
             let (lo, hi) = ((key >> 32) as u32, key as u32);
@@ -154,57 +164,57 @@ impl Annotation {
             );
             let e = edges.len() as u32;
             edges.push([lo, hi]);
-            let (f0, f1) = (half[i].1 / 3, half[i + 1].1 / 3);
+            let (f0, f1) = ((half[i][1] / 3) as u32, (half[i + 1][1] / 3) as u32);
             edge_faces.push([f0, f1]);
-            face_edges[f0 as usize][(half[i].1 % 3) as usize] = e;
-            face_edges[f1 as usize][(half[i + 1].1 % 3) as usize] = e;
+            face_edges[f0 as usize][(half[i][1] % 3) as usize] = e;
+            face_edges[f1 as usize][(half[i + 1][1] % 3) as usize] = e;
             i = j;
         }
         drop(half);
 
         // Adjacency: edges come sorted by (lo, hi), so every list is filled in increasing
         // order of neighbour (first the smaller neighbours, as `hi`, then the larger).
-        let mut adj_start = vec![0u32; nv + 1];
-        for &[a, b] in &edges {
+        let mut adj_start: Array<u32> = store.zeroed(nv + 1);
+        for &[a, b] in edges.iter() {
             adj_start[a as usize + 1] += 1;
             adj_start[b as usize + 1] += 1;
         }
         for v in 0..nv {
             adj_start[v + 1] += adj_start[v];
         }
-        let mut fill: Vec<u32> = adj_start[..nv].to_vec();
-        let mut adj = vec![(0u32, 0u32); 2 * ne];
+        let mut fill: Array<u32> = store.from_fn(nv, |v| adj_start[v]);
+        let mut adj: Array<[u32; 2]> = store.zeroed(2 * ne);
         for (e, &[a, b]) in edges.iter().enumerate() {
-            adj[fill[a as usize] as usize] = (b, e as u32);
+            adj[fill[a as usize] as usize] = [b, e as u32];
             fill[a as usize] += 1;
-            adj[fill[b as usize] as usize] = (a, e as u32);
+            adj[fill[b as usize] as usize] = [a, e as u32];
             fill[b as usize] += 1;
         }
         drop(fill);
 
         // T: breadth-first spanning forest of the vertex graph.
-        let mut parent = vec![NONE; nv];
-        let mut depth = vec![0u32; nv];
-        let mut seen = vec![false; nv];
-        let mut in_tree = vec![false; ne];
-        let mut queue = Vec::with_capacity(nv);
+        let mut parent: Array<u32> = store.filled(nv, NONE);
+        let mut depth: Array<u32> = store.zeroed(nv);
+        let mut seen: Array<u8> = store.zeroed(nv);
+        let mut in_tree: Array<u8> = store.zeroed(ne);
+        let mut queue: Array<u32> = store.with_capacity(nv);
         for root in 0..nv {
-            if seen[root] || adj_start[root] == adj_start[root + 1] {
+            if seen[root] != 0 || adj_start[root] == adj_start[root + 1] {
                 continue;
             }
-            seen[root] = true;
+            seen[root] = 1;
             queue.clear();
             queue.push(root as u32);
             let mut head = 0;
             while head < queue.len() {
                 let v = queue[head] as usize;
                 head += 1;
-                for &(w, e) in &adj[adj_start[v] as usize..adj_start[v + 1] as usize] {
-                    if !seen[w as usize] {
-                        seen[w as usize] = true;
+                for &[w, e] in &adj[adj_start[v] as usize..adj_start[v + 1] as usize] {
+                    if seen[w as usize] == 0 {
+                        seen[w as usize] = 1;
                         parent[w as usize] = v as u32;
                         depth[w as usize] = depth[v] + 1;
-                        in_tree[e as usize] = true;
+                        in_tree[e as usize] = 1;
                         queue.push(w);
                     }
                 }
@@ -213,15 +223,15 @@ impl Annotation {
         drop(seen);
 
         // C: breadth-first spanning forest of the dual graph, avoiding T.
-        let mut face_seen = vec![false; nf];
-        let mut up_edge = vec![NONE; nf]; // edge to the parent face in C
-        let mut in_cotree = vec![false; ne];
-        let mut order: Vec<u32> = Vec::with_capacity(nf);
+        let mut face_seen: Array<u8> = store.zeroed(nf);
+        let mut up_edge: Array<u32> = store.filled(nf, NONE); // edge to the parent face in C
+        let mut in_cotree: Array<u8> = store.zeroed(ne);
+        let mut order: Array<u32> = store.with_capacity(nf);
         for root in 0..nf {
-            if face_seen[root] {
+            if face_seen[root] != 0 {
                 continue;
             }
-            face_seen[root] = true;
+            face_seen[root] = 1;
             let start = order.len();
             order.push(root as u32);
             let mut head = start;
@@ -229,15 +239,15 @@ impl Annotation {
                 let f = order[head] as usize;
                 head += 1;
                 for &e in &face_edges[f] {
-                    if in_tree[e as usize] {
+                    if in_tree[e as usize] != 0 {
                         continue;
                     }
                     let [a, b] = edge_faces[e as usize];
                     let g = if a as usize == f { b } else { a };
-                    if !face_seen[g as usize] {
-                        face_seen[g as usize] = true;
+                    if face_seen[g as usize] == 0 {
+                        face_seen[g as usize] = 1;
                         up_edge[g as usize] = e;
-                        in_cotree[e as usize] = true;
+                        in_cotree[e as usize] = 1;
                         order.push(g);
                     }
                 }
@@ -246,7 +256,7 @@ impl Annotation {
         drop(face_seen);
 
         let leftover: Vec<u32> = (0..ne as u32)
-            .filter(|&e| !in_tree[e as usize] && !in_cotree[e as usize])
+            .filter(|&e| in_tree[e as usize] == 0 && in_cotree[e as usize] == 0)
             .collect();
         assert!(
             leftover.len() % 2 == 0,
@@ -256,17 +266,17 @@ impl Annotation {
         let words = leftover.len().div_ceil(64);
 
         // Rows of the table for the edges not in T.
-        let mut slot = vec![NONE; ne];
+        let mut slot: Array<u32> = store.filled(ne, NONE);
         let mut rows = 0u32;
         for e in 0..ne {
-            if !in_tree[e] {
+            if in_tree[e] == 0 {
                 slot[e] = rows;
                 rows += 1;
             }
         }
         drop(in_tree);
         drop(in_cotree);
-        let mut table = vec![0u64; rows as usize * words];
+        let mut table: Array<u64> = store.zeroed(rows as usize * words);
         for (k, &e) in leftover.iter().enumerate() {
             table[slot[e as usize] as usize * words + k / 64] |= 1 << (k % 64);
         }
@@ -355,9 +365,9 @@ impl Annotation {
             return None;
         }
         let list = &self.adj[self.adj_start[u] as usize..self.adj_start[u + 1] as usize];
-        list.binary_search_by_key(&v, |&(w, _)| w)
+        list.binary_search_by_key(&v, |&[w, _]| w)
             .ok()
-            .map(|i| list[i].1 as usize)
+            .map(|i| list[i][1] as usize)
     }
 
     /// The annotation of edge `e`.

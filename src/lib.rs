@@ -51,6 +51,7 @@ pub mod loops;
 pub mod mesh;
 pub mod output;
 pub mod pipeline;
+pub mod progress;
 pub mod reeb;
 #[allow(unsafe_code)]
 pub mod storage;

@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::loops::{self, classify, walk};
 use crate::mesh::Mesh;
 use crate::output::{ComponentReport, InputSummary, Loop, LoopsFile, FORMAT};
+use crate::progress::{Observer, Phase, Silent};
 use crate::reeb::{self, sweep};
 use crate::storage::Array;
 use crate::tighten::{self, TightenOptions};
@@ -78,7 +79,25 @@ struct ComponentLoops {
 /// # Ok::<(), hantun::Error>(())
 /// ```
 pub fn find_loops(mesh: &Mesh, path: &Path, options: &LoopOptions) -> Result<LoopsFile> {
+    find_loops_observed(mesh, path, options, &Silent)
+}
+
+/// [`find_loops`], reporting its phases to `observer` (progress bars, `--stats`).
+///
+/// The arrays of every stage come from the store of `mesh`'s arrays (see
+/// [`crate::storage::Store`]): read the mesh with [`crate::input::read_mesh_in`] and a
+/// bounded store, and the whole computation stays within that store's budget.
+///
+/// # Errors
+/// As [`find_loops`].
+pub fn find_loops_observed(
+    mesh: &Mesh,
+    path: &Path,
+    options: &LoopOptions,
+    observer: &dyn Observer,
+) -> Result<LoopsFile> {
     let dir = direction(options)?;
+    observer.begin(Phase::Surface, mesh.triangles.len() as u64);
     let labels = topology::components(mesh);
     let mut warnings = Vec::new();
     let degenerate = mesh
@@ -96,11 +115,31 @@ pub fn find_loops(mesh: &Mesh, path: &Path, options: &LoopOptions) -> Result<Loo
     let surfaces: Vec<Surface> = (0..labels.count)
         .map(|c| Surface::extract_ordered(mesh, &labels, c, path, dir))
         .collect::<Result<_>>()?;
-    let results: Vec<ComponentLoops> = surfaces
-        .into_par_iter()
-        .enumerate()
-        .map(|(c, s)| component_loops(c as u32, s, dir, options.tighten.as_ref()))
-        .collect::<Result<_>>()?;
+    drop(labels);
+    observer.advance(mesh.triangles.len() as u64);
+    // One component reports its own phases; several, run in parallel, report as a whole.
+    let results: Vec<ComponentLoops> = if surfaces.len() == 1 {
+        let s = surfaces.into_iter().next().expect("one surface");
+        vec![component_loops(
+            0,
+            s,
+            dir,
+            options.tighten.as_ref(),
+            observer,
+        )?]
+    } else {
+        observer.begin(Phase::Reeb, mesh.triangles.len() as u64);
+        surfaces
+            .into_par_iter()
+            .enumerate()
+            .map(|(c, s)| {
+                let faces = s.triangles.len() as u64;
+                let r = component_loops(c as u32, s, dir, options.tighten.as_ref(), &Silent);
+                observer.advance(faces);
+                r
+            })
+            .collect::<Result<_>>()?
+    };
     let mut file = LoopsFile {
         format: FORMAT,
         input: InputSummary {
@@ -113,6 +152,7 @@ pub fn find_loops(mesh: &Mesh, path: &Path, options: &LoopOptions) -> Result<Loo
         handles: Vec::new(),
         tunnels: Vec::new(),
         warnings,
+        stats: None,
     };
     for r in results {
         if r.report.reoriented_faces > 0 {
@@ -148,8 +188,11 @@ fn component_loops(
     surface: Surface,
     dir: [f64; 3],
     tighten_options: Option<&TightenOptions>,
+    observer: &dyn Observer,
 ) -> Result<ComponentLoops> {
     let genus = surface.genus();
+    let faces = surface.triangles.len() as u64;
+    observer.begin(Phase::Reeb, faces);
     let mut report = ComponentReport {
         component,
         genus,
@@ -168,6 +211,7 @@ fn component_loops(
     debug_assert!(reeb::height_order(&surface, dir).0[..] == identity[..]);
     let (order, rank) = (&identity[..], &identity[..]);
     let (graph, stats, _) = sweep::run(&surface, order, rank, None);
+    observer.advance(faces);
     report.reeb_nodes = graph.nodes.len() as u64;
     report.reeb_arcs = graph.arcs.len() as u64;
     report.max_level_set = stats.max_level_set as u64;
@@ -185,8 +229,11 @@ fn component_loops(
             surface,
         });
     }
+    observer.begin(Phase::Lift, faces);
     let cycles = loops::cycle_basis(&graph, rank);
     let initial = loops::lift(&surface, &graph, order, rank, &cycles);
+    observer.advance(faces);
+    observer.begin(Phase::Link, 2 * genus as u64);
     let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
     let classified = classify::classify(
         &surface.positions,
@@ -198,7 +245,11 @@ fn component_loops(
     let mut tunnels: Vec<Vec<Vec<u32>>> = classified.tunnels.into_iter().map(|c| c.walks).collect();
     if let Some(options) = tighten_options {
         // Step 6. Round 1 grows trees at the saddles p_i and at each loop's lowest point.
-        let ann = Annotation::new(surface.vertex_count(), &surface.triangles);
+        observer.advance(2 * genus as u64);
+        observer.begin(Phase::Annotate, faces);
+        let ann = Annotation::new_in(surface.store(), surface.vertex_count(), &surface.triangles);
+        observer.advance(faces);
+        observer.begin(Phase::Tighten, 0);
         let lowest = |l: &Vec<Vec<u32>>| {
             l.iter()
                 .flatten()
@@ -208,7 +259,7 @@ fn component_loops(
         for family in [&mut handles, &mut tunnels] {
             let mut seeds = initial.saddles.clone();
             seeds.extend(family.iter().filter_map(lowest));
-            let t = tighten::tighten(&surface, &ann, family, &seeds, options);
+            let t = tighten::tighten_observed(&surface, &ann, family, &seeds, options, observer);
             report.tighten_rounds = report.tighten_rounds.max(t.rounds);
             *family = t.loops;
         }

@@ -1,11 +1,14 @@
 //! The subcommands: each turns parsed options into library calls and prints the result.
 
+pub mod monitor;
 pub mod verify;
 
-use std::io::{self, Write};
+use std::io::{self, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use hantun::progress::{Observer, Phase};
+use hantun::storage::Store;
 use hantun::topology::{self, MeshInfo};
 use hantun::{input, Error};
 
@@ -182,6 +185,62 @@ pub struct LoopsArgs {
     /// The most rounds of tightening.
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub max_rounds: u32,
+    /// Bound on the process's anonymous memory, e.g. `768M`, `4G`: arrays of the mesh's
+    /// size beyond 5/8 of it go to memory-mapped spill files in the work directory (default:
+    /// half the available memory, at most 3/4 of the data limit `prlimit --data` sets).
+    #[arg(long, value_name = "SIZE", value_parser = hantun::storage::budget::parse_size)]
+    pub memory_budget: Option<u64>,
+    /// Directory for spill files (default: a fresh temporary directory, removed at exit,
+    /// on error and on Ctrl-C). Spill files have no name: nothing is left in it.
+    #[arg(long, value_name = "DIR")]
+    pub work_dir: Option<PathBuf>,
+    /// Print time and memory per phase on stderr and add them to the JSON (`"stats"`;
+    /// the file is then no longer byte-identical from run to run).
+    #[arg(long)]
+    pub stats: bool,
+}
+
+/// On Ctrl-C (or SIGTERM), removes the temporary work directory and exits with 130; the
+/// spill files in it have no name and vanish with the process.
+fn remove_on_interrupt(store: &Store) {
+    let dir = store.work_dir().map(Path::to_path_buf);
+    let temporary = dir
+        .as_ref()
+        .and_then(|d| d.file_name())
+        .is_some_and(|n| n.to_string_lossy().starts_with("hantun-"));
+    let _ = ctrlc::set_handler(move || {
+        if let (true, Some(d)) = (temporary, &dir) {
+            let _ = std::fs::remove_dir_all(d);
+        }
+        let _ = writeln!(io::stderr(), "hantun: interrupted");
+        std::process::exit(130);
+    });
+}
+
+fn print_stats(s: &hantun::output::RunStats) {
+    let mib = |b: u64| b as f64 / (1 << 20) as f64;
+    let mut err = io::stderr().lock();
+    let _ = writeln!(
+        err,
+        "hantun: stats: {:.3} s, {} threads, peak resident {:.0} MiB, peak anonymous {:.0} MiB, budget {}, spilled {:.0} MiB (at most {:.0} MiB at once)",
+        s.seconds,
+        s.threads,
+        mib(s.peak_resident),
+        mib(s.peak_anonymous),
+        s.memory_budget.map_or("none".into(), |b| format!("{:.0} MiB", mib(b))),
+        mib(s.spilled),
+        mib(s.spilled_peak)
+    );
+    for p in &s.phases {
+        let _ = writeln!(
+            err,
+            "hantun: stats: {:<9} {:>9.3} s  peak resident {:>7.0} MiB  anonymous {:>7.0} MiB",
+            p.phase,
+            p.seconds,
+            mib(p.peak_resident),
+            mib(p.peak_anonymous)
+        );
+    }
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -216,7 +275,21 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
             .build_global();
     }
     let start = Instant::now();
-    let mesh = input::read_mesh(&args.mesh)?;
+    let budget = args
+        .memory_budget
+        .or_else(hantun::storage::budget::default_budget);
+    let store = match budget {
+        Some(b) => Store::bounded(
+            hantun::storage::budget::heap_share(b),
+            args.work_dir.as_deref(),
+        )?,
+        None => Store::in_memory(),
+    };
+    remove_on_interrupt(&store);
+    let bars = !args.quiet && io::stderr().is_terminal();
+    let monitor = monitor::Monitor::new(bars, args.stats);
+    monitor.begin(Phase::Read, 0);
+    let mesh = input::read_mesh_in(&args.mesh, &store)?;
     let options = hantun::pipeline::LoopOptions {
         direction: args.direction,
         tighten: (!args.no_tighten).then(|| hantun::tighten::TightenOptions {
@@ -224,10 +297,37 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
             ..Default::default()
         }),
     };
-    let result = hantun::pipeline::find_loops(&mesh, &args.mesh, &options)?;
+    let mut result = hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)?;
+    monitor.begin(Phase::Write, 0);
     // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
     if let Some(obj) = &args.obj {
         hantun::output::write_atomic(obj, result.to_obj(&mesh.positions).as_bytes())?;
+    }
+    if args.stats {
+        // Figures up to here; the JSON itself is written after.
+        let (phases, peak_anon) = monitor.finish();
+        let st = store.stats();
+        let stats = hantun::output::RunStats {
+            threads: rayon::current_num_threads(),
+            memory_budget: budget,
+            seconds: start.elapsed().as_secs_f64(),
+            peak_resident: monitor::status_bytes("VmHWM:"),
+            peak_anonymous: peak_anon,
+            heap_arrays_peak: st.heap_peak,
+            spilled: st.spilled,
+            spilled_peak: st.spilled_peak,
+            phases,
+        };
+        print_stats(&stats);
+        result.stats = Some(stats);
+    } else {
+        monitor.finish();
+    }
+    if store.stats().fallbacks > 0 {
+        result.warnings.push(format!(
+            "{} arrays could not be spilled to the work directory and stayed in memory",
+            store.stats().fallbacks
+        ));
     }
     hantun::output::write_atomic(&args.output, result.to_json()?.as_bytes()).map_err(
         |e| match e {

@@ -94,6 +94,45 @@ pub struct LoopsFile {
     pub tunnels: Vec<Loop>,
     /// Things the user should know (re-oriented faces, dropped degenerate faces).
     pub warnings: Vec<String>,
+    /// Time and memory of the run (`hantun loops --stats` only: it is not deterministic).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stats: Option<RunStats>,
+}
+
+/// Time and memory of a run, per phase.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunStats {
+    /// Worker threads.
+    pub threads: usize,
+    /// The memory budget in bytes (`None`: unbounded).
+    pub memory_budget: Option<u64>,
+    /// Wall time of the whole run, seconds.
+    pub seconds: f64,
+    /// Peak resident memory of the process (`VmHWM`), bytes.
+    pub peak_resident: u64,
+    /// Peak anonymous resident memory (sampled `RssAnon`), bytes: what the budget bounds.
+    pub peak_anonymous: u64,
+    /// The most bytes of large arrays on the heap at once.
+    pub heap_arrays_peak: u64,
+    /// Bytes of large arrays written to spill files, in all.
+    pub spilled: u64,
+    /// The most bytes in spill files at once.
+    pub spilled_peak: u64,
+    /// Each phase, in order.
+    pub phases: Vec<PhaseStats>,
+}
+
+/// Time and memory of one phase.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PhaseStats {
+    /// Its name ([`crate::progress::Phase::name`]).
+    pub phase: &'static str,
+    /// Wall time, seconds.
+    pub seconds: f64,
+    /// Peak resident memory during the phase (sampled), bytes.
+    pub peak_resident: u64,
+    /// Peak anonymous resident memory during the phase (sampled), bytes.
+    pub peak_anonymous: u64,
 }
 
 /// The format tag of the loops file.

@@ -23,6 +23,8 @@ use rayon::prelude::*;
 use crate::annotation::Annotation;
 use crate::linking::z2;
 use crate::loops::walk;
+use crate::progress::{Observer, Silent};
+use crate::storage::{Array, Store};
 use crate::topology::surface::Surface;
 
 /// Options of the tightening.
@@ -166,11 +168,11 @@ struct Projection {
     /// Words per projected vector.
     words: usize,
     /// Per edge of the annotation: its projection.
-    edge: Vec<u64>,
+    edge: Array<u64>,
 }
 
 impl Projection {
-    fn new(ann: &Annotation, span: &Echelon, g: usize) -> Projection {
+    fn new(store: &Store, ann: &Annotation, span: &Echelon, g: usize) -> Projection {
         let n = 2 * ann.genus();
         let rows: Vec<z2::BitVec> = span
             .rows
@@ -185,25 +187,21 @@ impl Projection {
         debug_assert_eq!(functionals.len(), n - g);
         let words = functionals.len().div_ceil(64).max(1);
         let fs: Vec<&[u64]> = functionals.iter().map(|f| f.words()).collect();
-        let edge: Vec<u64> = (0..ann.edge_count())
-            .into_par_iter()
-            .flat_map_iter(|e| {
-                let a = ann.class_of(e);
-                let mut out = vec![0u64; words];
-                if a.iter().any(|&w| w != 0) {
-                    for (k, f) in fs.iter().enumerate() {
-                        let parity = a
-                            .iter()
-                            .zip(f.iter())
-                            .map(|(x, y)| (x & y).count_ones())
-                            .sum::<u32>()
-                            & 1;
-                        out[k / 64] |= (parity as u64) << (k % 64);
-                    }
+        let mut edge: Array<u64> = store.zeroed(ann.edge_count() * words);
+        edge.par_chunks_mut(words).enumerate().for_each(|(e, out)| {
+            let a = ann.class_of(e);
+            if a.iter().any(|&w| w != 0) {
+                for (k, f) in fs.iter().enumerate() {
+                    let parity = a
+                        .iter()
+                        .zip(f.iter())
+                        .map(|(x, y)| (x & y).count_ones())
+                        .sum::<u32>()
+                        & 1;
+                    out[k / 64] |= (parity as u64) << (k % 64);
                 }
-                out
-            })
-            .collect();
+            }
+        });
         Projection { words, edge }
     }
 }
@@ -211,15 +209,15 @@ impl Projection {
 /// Per half-edge of the surface: its annotation edge id and its length, looked up once so
 /// that the inner loops of the trees do no search and no square root.
 struct Graph {
-    edge: Vec<u32>,
-    length: Vec<f64>,
+    edge: Array<u32>,
+    length: Array<f64>,
 }
 
 impl Graph {
     fn new(s: &Surface, ann: &Annotation) -> Graph {
         let n = s.vertex_count() as u32;
-        let mut edge = vec![0u32; s.link.len()];
-        let mut length = vec![0f64; s.link.len()];
+        let mut edge: Array<u32> = s.store().zeroed(s.link.len());
+        let mut length: Array<f64> = s.store().zeroed(s.link.len());
         for x in 0..n {
             for h in s.half_edges(x) {
                 let y = s.link[h as usize];
@@ -233,40 +231,54 @@ impl Graph {
 
 /// Scratch arrays of one shortest-path tree, reused across trees of a thread; only the
 /// entries of `touched` are valid and reset.
+///
+/// The per-vertex arrays are 20 bytes per vertex and come from the surface's store; the
+/// classes of the tree paths (the bulk: `8 * (words + pwords)` bytes each) are kept only for
+/// the settled vertices of the ball, indexed by settling order, so a tree's memory follows
+/// its radius, not the mesh.
 struct Scratch {
-    dist: Vec<f64>,
-    parent: Vec<u32>,
+    dist: Array<f64>,
+    parent: Array<u32>,
     /// The annotation edge from the parent.
-    parent_edge: Vec<u32>,
-    done: Vec<bool>,
-    /// Full class of the tree path to each vertex.
+    parent_edge: Array<u32>,
+    /// Position of each settled vertex in `settled` (`u32::MAX`: not settled).
+    slot: Array<u32>,
+    /// Full class of the tree path to each settled vertex, by slot.
     class: Vec<u64>,
-    /// Projected class of the tree path to each vertex.
+    /// Projected class of the tree path to each settled vertex, by slot.
     proj: Vec<u64>,
     touched: Vec<u32>,
     settled: Vec<u32>,
 }
 
 impl Scratch {
-    fn new(n: usize, words: usize, pwords: usize) -> Self {
+    fn new(s: &Surface) -> Self {
+        let (store, n) = (s.store(), s.vertex_count());
         Scratch {
-            dist: vec![f64::INFINITY; n],
-            parent: vec![u32::MAX; n],
-            parent_edge: vec![0; n],
-            done: vec![false; n],
-            class: vec![0; n * words],
-            proj: vec![0; n * pwords],
+            dist: store.filled(n, f64::INFINITY),
+            parent: store.filled(n, u32::MAX),
+            parent_edge: store.zeroed(n),
+            slot: store.filled(n, u32::MAX),
+            class: Vec::new(),
+            proj: Vec::new(),
             touched: Vec::new(),
             settled: Vec::new(),
         }
+    }
+
+    #[inline]
+    fn done(&self, v: usize) -> bool {
+        self.slot[v] != u32::MAX
     }
 
     fn reset(&mut self) {
         for &v in &self.touched {
             self.dist[v as usize] = f64::INFINITY;
             self.parent[v as usize] = u32::MAX;
-            self.done[v as usize] = false;
+            self.slot[v as usize] = u32::MAX;
         }
+        self.class.clear();
+        self.proj.clear();
         self.touched.clear();
         self.settled.clear();
     }
@@ -290,32 +302,33 @@ impl Scratch {
         heap.push(Queued(0.0, root));
         while let Some(Queued(d, x)) = heap.pop() {
             let xi = x as usize;
-            if self.done[xi] || d > self.dist[xi] {
+            if self.done(xi) || d > self.dist[xi] {
                 continue;
             }
             if d > radius {
                 break;
             }
-            self.done[xi] = true;
+            self.slot[xi] = self.settled.len() as u32;
             self.settled.push(x);
             let p = self.parent[xi];
             if p == u32::MAX {
-                self.class[xi * w..(xi + 1) * w].fill(0);
-                self.proj[xi * pw..(xi + 1) * pw].fill(0);
+                self.class.extend(std::iter::repeat_n(0, w));
+                self.proj.extend(std::iter::repeat_n(0, pw));
             } else {
                 let e = self.parent_edge[xi] as usize;
-                let pi = p as usize;
+                let pi = self.slot[p as usize] as usize;
                 for k in 0..w {
-                    self.class[xi * w + k] = self.class[pi * w + k] ^ ann.class_of(e)[k];
+                    self.class.push(self.class[pi * w + k] ^ ann.class_of(e)[k]);
                 }
                 for k in 0..pw {
-                    self.proj[xi * pw + k] = self.proj[pi * pw + k] ^ proj.edge[e * pw + k];
+                    self.proj
+                        .push(self.proj[pi * pw + k] ^ proj.edge[e * pw + k]);
                 }
             }
             for h in s.half_edges(x) {
                 let y = s.link[h as usize];
                 let yi = y as usize;
-                if self.done[yi] {
+                if self.done(yi) {
                     continue;
                 }
                 let nd = d + gr.length[h as usize];
@@ -359,10 +372,11 @@ fn candidates(
     let mut best: HashMap<Vec<u64>, Candidate> = HashMap::new();
     for &u in &t.settled {
         let (ui, du) = (u as usize, t.dist[u as usize]);
+        let su = t.slot[ui] as usize;
         for h in s.half_edges(u) {
             let v = s.link[h as usize];
             let vi = v as usize;
-            if v <= u || !t.done[vi] || t.parent[vi] == u || t.parent[ui] == v {
+            if v <= u || !t.done(vi) || t.parent[vi] == u || t.parent[ui] == v {
                 continue;
             }
             let length = du + gr.length[h as usize] + t.dist[vi];
@@ -370,15 +384,16 @@ fn candidates(
                 continue;
             }
             let e = gr.edge[h as usize] as usize;
+            let sv = t.slot[vi] as usize;
             // In the span iff the projection vanishes.
             if (0..pw)
-                .any(|k| t.proj[ui * pw + k] ^ t.proj[vi * pw + k] ^ proj.edge[e * pw + k] != 0)
+                .any(|k| t.proj[su * pw + k] ^ t.proj[sv * pw + k] ^ proj.edge[e * pw + k] != 0)
             {
                 continue;
             }
             // Most edges close null loops: test for zero before allocating the class.
             let a = ann.class_of(e);
-            let class_word = |k: usize| t.class[ui * w + k] ^ t.class[vi * w + k] ^ a[k];
+            let class_word = |k: usize| t.class[su * w + k] ^ t.class[sv * w + k] ^ a[k];
             if (0..w).all(|k| class_word(k) == 0) {
                 continue;
             }
@@ -450,7 +465,7 @@ fn spread_points(s: &Surface, k: usize) -> Vec<u32> {
     let d2 = |a: [f64; 3], b: [f64; 3]| {
         (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
     };
-    let mut nearest = vec![f64::INFINITY; n];
+    let mut nearest: Array<f64> = s.store().filled(n, f64::INFINITY);
     let mut points = Vec::with_capacity(k);
     let mut next = 0u32;
     for _ in 0..k.min(n) {
@@ -481,6 +496,18 @@ pub fn tighten(
     seeds: &[u32],
     options: &TightenOptions,
 ) -> Tightened {
+    tighten_observed(s, ann, family, seeds, options, &Silent)
+}
+
+/// [`tighten`], reporting each round's trees to `observer` (as work added, then done).
+pub fn tighten_observed(
+    s: &Surface,
+    ann: &Annotation,
+    family: &[Walks],
+    seeds: &[u32],
+    options: &TightenOptions,
+    observer: &dyn Observer,
+) -> Tightened {
     let g = family.len();
     let mut span = Echelon::default();
     for l in family {
@@ -490,15 +517,15 @@ pub fn tighten(
     let before: f64 = current.iter().map(|l| walks_length(s, l)).sum();
     let mut total = before;
     let mut rounds = 0;
-    let proj = Projection::new(ann, &span, g);
-    let (n, w, pw) = (s.vertex_count(), ann.words(), proj.words);
-    let mut scratch = Scratch::new(n, w, pw);
+    let proj = Projection::new(s.store(), ann, &span, g);
+    let n = s.vertex_count();
+    let mut scratch = Scratch::new(s);
     let gr = Graph::new(s, ann);
     // A root's candidates change from round to round only through the limit, so the best
     // candidate of each class found so far is pooled, and a root is grown again only when
     // the limit has grown past the one it was grown with.
     let mut pool: HashMap<Vec<u64>, Candidate> = HashMap::new();
-    let mut grown_with = vec![0f64; n];
+    let mut grown_with: Array<f64> = s.store().zeroed(n);
     let spread = spread_points(s, options.spread_points);
     let mut pending: Vec<u32> = seeds.to_vec();
     // Radius schedule: Step 5's loops can be very long, and full trees from every root would
@@ -529,11 +556,16 @@ pub fn tighten(
         for &p in &roots {
             grown_with[p as usize] = limit;
         }
+        observer.add_work(roots.len() as u64);
         let found: Vec<Vec<Candidate>> = roots
             .par_iter()
             .map_init(
-                || Scratch::new(n, w, pw),
-                |t, &p| candidates(s, &gr, ann, &proj, t, p, limit),
+                || Scratch::new(s),
+                |t, &p| {
+                    let c = candidates(s, &gr, ann, &proj, t, p, limit);
+                    observer.advance(1);
+                    c
+                },
             )
             .collect();
         for c in found.into_iter().flatten() {
