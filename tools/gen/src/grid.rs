@@ -73,13 +73,17 @@
 //! # Performance
 //!
 //! Generation streams over z layers keeping two planes of vertex ids
-//! (`(nx+1)(ny+1)` `u32` each), so memory is the output plus two planes.
+//! (`(nx+1)(ny+1)` `u32` each) and hands vertices and triangles to a sink
+//! in output order: memory is the output plus two planes for [`lattice`],
+//! and the two planes alone for the streamed writer
+//! ([`crate::GridStream`]), which runs the mesher once per pass.
 //! Within a layer each row `y` is one of three kinds (empty, beams only, full),
 //! so x-faces come from precomputed per-kind transition lists, and faces
 //! between two rows or two layers are only scanned where the row kinds differ:
 //! the work is proportional to the output, not to the voxel count.
 
 use crate::{ParamError, Shape};
+use std::io;
 
 type V3 = [f64; 3];
 
@@ -253,44 +257,101 @@ pub fn lattice(p: &GridParams) -> Shape {
     grid_shape("lattice", p)
 }
 
-/// Marks a lattice point of the current planes that has no vertex yet.
-const NONE: u32 = u32::MAX;
-
-/// Accumulates the mesh; vertex ids are allocated on first use.
-struct Mesher {
-    positions: Vec<V3>,
-    faces: Vec<[u32; 3]>,
-    stride: usize,
-    inv: f64,
+/// Vertex ids of one lattice plane, stored as id + 1. A slot holds a vertex
+/// of this plane iff it exceeds `mark`, the number of ids allocated when the
+/// plane was started: smaller values are left over from an earlier plane, so
+/// reusing the buffer for the next plane needs no clearing (clearing it took
+/// a fifth of the mesher's time).
+struct Plane {
+    slots: Vec<u32>,
+    mark: u32,
 }
 
-impl Mesher {
-    /// Id of lattice point `(x, y, z)`, whose plane of ids is `plane`.
+/// A lattice point `(x, y, z)`, in voxels (validated extents fit `u32`).
+pub(crate) type Point = [u32; 3];
+
+/// Position of lattice point `pt` in mesh units (`inv` = 1 / unit), exactly
+/// as [`mesh`] stores it.
+#[inline]
+pub(crate) fn position(pt: Point, inv: f64) -> V3 {
+    [pt[0] as f64 * inv, pt[1] as f64 * inv, pt[2] as f64 * inv]
+}
+
+/// The two triangles of a quad `q0 q1 q2 q3` (counterclockwise seen from
+/// outside if `outward`, else clockwise), as corner indices: they share the
+/// diagonal `q0 q2` and are oriented outward.
+#[inline]
+pub(crate) fn quad_triangles(outward: bool) -> [[usize; 3]; 2] {
+    if outward {
+        [[0, 1, 2], [0, 2, 3]]
+    } else {
+        [[0, 3, 2], [0, 2, 1]]
+    }
+}
+
+/// Receives the mesh from [`mesh_into`] as it is generated, in output order.
+pub(crate) trait Sink {
+    /// A new vertex at lattice point `pt`; ids are allocated in call order,
+    /// from 0.
+    fn vertex(&mut self, pt: Point) -> io::Result<()>;
+    /// A quad by corner ids, with the corners' lattice points: its triangles
+    /// are [`quad_triangles`]`(outward)`, in that order.
+    fn quad(&mut self, ids: [u32; 4], pts: [Point; 4], outward: bool) -> io::Result<()>;
+}
+
+/// Vertex ids are allocated on first use and handed to the sink with the faces.
+struct Mesher<'a, S> {
+    sink: &'a mut S,
+    next: u32,
+    stride: usize,
+}
+
+impl<S: Sink> Mesher<'_, S> {
+    /// Id of lattice point `(x, y, z)`, whose plane of ids is `plane`, with
+    /// the point.
     #[inline]
-    fn vid(&mut self, plane: &mut [u32], x: usize, y: usize, z: usize) -> u32 {
-        let slot = &mut plane[y * self.stride + x];
-        if *slot == NONE {
-            *slot = self.positions.len() as u32;
-            self.positions.push([
-                x as f64 * self.inv,
-                y as f64 * self.inv,
-                z as f64 * self.inv,
-            ]);
+    fn vid(&mut self, plane: &mut Plane, x: usize, y: usize, z: usize) -> io::Result<(u32, Point)> {
+        let slot = &mut plane.slots[y * self.stride + x];
+        let pt = [x as u32, y as u32, z as u32];
+        if *slot <= plane.mark {
+            // Ids stay below i32::MAX (validated), so id + 1 fits.
+            self.next += 1;
+            *slot = self.next;
+            self.sink.vertex(pt)?;
         }
-        *slot
+        Ok((*slot - 1, pt))
     }
 
     /// Emits quad `q` (counterclockwise seen from outside) if `outward`,
-    /// otherwise its reverse, as two triangles sharing the diagonal `q0 q2`.
+    /// otherwise its reverse.
     #[inline]
-    fn quad(&mut self, q: [u32; 4], outward: bool) {
-        if outward {
-            self.faces.push([q[0], q[1], q[2]]);
-            self.faces.push([q[0], q[2], q[3]]);
-        } else {
-            self.faces.push([q[0], q[3], q[2]]);
-            self.faces.push([q[0], q[2], q[1]]);
+    fn quad(&mut self, q: [(u32, Point); 4], outward: bool) -> io::Result<()> {
+        // Spelt out: `array::map` was not inlined in this hot path.
+        let ids = [q[0].0, q[1].0, q[2].0, q[3].0];
+        self.sink
+            .quad(ids, [q[0].1, q[1].1, q[2].1, q[3].1], outward)
+    }
+}
+
+/// Collects the mesh in memory, for [`mesh`].
+struct Collect {
+    positions: Vec<V3>,
+    faces: Vec<[u32; 3]>,
+    inv: f64,
+}
+
+impl Sink for Collect {
+    #[inline]
+    fn vertex(&mut self, pt: Point) -> io::Result<()> {
+        self.positions.push(position(pt, self.inv));
+        Ok(())
+    }
+    #[inline]
+    fn quad(&mut self, ids: [u32; 4], _: [Point; 4], outward: bool) -> io::Result<()> {
+        for t in quad_triangles(outward) {
+            self.faces.push([ids[t[0]], ids[t[1]], ids[t[2]]]);
         }
+        Ok(())
     }
 }
 
@@ -309,7 +370,7 @@ pub(crate) struct Voxels {
 
 impl Voxels {
     /// The voxels of [`plate`] and [`lattice`]: depth `t`, unit `s`.
-    fn of_grid(p: &GridParams) -> Self {
+    pub(crate) fn of_grid(p: &GridParams) -> Self {
         Voxels {
             grid: *p,
             depth: p.thickness,
@@ -356,6 +417,32 @@ impl Voxels {
 /// validated `v`.
 pub(crate) fn mesh(name: &str, v: &Voxels) -> Shape {
     let p = &v.grid;
+    let mut c = Collect {
+        positions: Vec::with_capacity(v.vertices() as usize),
+        faces: Vec::with_capacity(2 * v.quads() as usize),
+        inv: 1.0 / v.unit as f64,
+    };
+    mesh_into(v, &mut c).expect("collecting in memory cannot fail");
+    debug_assert_eq!(c.faces.len() as u128, 2 * v.quads());
+    debug_assert_eq!(c.positions.len() as u128, v.vertices());
+
+    let (interior, exterior) = cores(v);
+    Shape {
+        name: name.into(),
+        positions: c.positions,
+        faces: c.faces,
+        genus: p.genus() as u32,
+        interior,
+        exterior,
+        optimal: None,
+    }
+}
+
+/// Generates the boundary of `v` into `sink`: the vertices and triangles of
+/// [`mesh`], in the same order, with the same ids. Deterministic, so two runs
+/// give the same sequence; stops at the sink's first error.
+pub(crate) fn mesh_into<S: Sink>(v: &Voxels, sink: &mut S) -> io::Result<()> {
+    let p = &v.grid;
     let (s, t) = (p.spacing as usize, p.thickness as usize);
     let (nx, ny) = (p.a as usize * s + t, p.b as usize * s + t);
     let on_grid = |n: usize| -> Vec<bool> { (0..n).map(|i| i % s < t).collect() };
@@ -391,16 +478,17 @@ pub(crate) fn mesh(name: &str, v: &Voxels) -> Shape {
     let trans = [transitions(0), transitions(1), transitions(2)];
 
     let stride = nx + 1;
-    let (quads, vertices) = (v.quads(), v.vertices());
     let mut m = Mesher {
-        positions: Vec::with_capacity(vertices as usize),
-        faces: Vec::with_capacity(2 * quads as usize),
+        sink,
+        next: 0,
         stride,
-        inv: 1.0 / v.unit as f64,
     };
     // Vertex ids of lattice planes z (lo) and z + 1 (hi).
-    let mut lo = vec![NONE; stride * (ny + 1)];
-    let mut hi = vec![NONE; stride * (ny + 1)];
+    let plane = || Plane {
+        slots: vec![0; stride * (ny + 1)],
+        mark: 0,
+    };
+    let (mut lo, mut hi) = (plane(), plane());
 
     for z in 0..=nz {
         // Faces perpendicular to z at plane z, between voxel layers z-1, z.
@@ -416,12 +504,12 @@ pub(crate) fn mesh(name: &str, v: &Voxels) -> Shape {
                     continue;
                 }
                 let q = [
-                    m.vid(&mut lo, x, y, z),
-                    m.vid(&mut lo, x + 1, y, z),
-                    m.vid(&mut lo, x + 1, y + 1, z),
-                    m.vid(&mut lo, x, y + 1, z),
+                    m.vid(&mut lo, x, y, z)?,
+                    m.vid(&mut lo, x + 1, y, z)?,
+                    m.vid(&mut lo, x + 1, y + 1, z)?,
+                    m.vid(&mut lo, x, y + 1, z)?,
                 ];
-                m.quad(q, sb);
+                m.quad(q, sb)?;
             }
         }
         if z == nz {
@@ -431,12 +519,12 @@ pub(crate) fn mesh(name: &str, v: &Voxels) -> Shape {
         for y in 0..ny {
             for &(xx, left) in &trans[kind(y, z) as usize] {
                 let q = [
-                    m.vid(&mut lo, xx, y, z),
-                    m.vid(&mut lo, xx, y + 1, z),
-                    m.vid(&mut hi, xx, y + 1, z + 1),
-                    m.vid(&mut hi, xx, y, z + 1),
+                    m.vid(&mut lo, xx, y, z)?,
+                    m.vid(&mut lo, xx, y + 1, z)?,
+                    m.vid(&mut hi, xx, y + 1, z + 1)?,
+                    m.vid(&mut hi, xx, y, z + 1)?,
                 ];
-                m.quad(q, left);
+                m.quad(q, left)?;
             }
         }
         // Faces perpendicular to y in voxel layer z, between rows yy-1, yy.
@@ -452,30 +540,18 @@ pub(crate) fn mesh(name: &str, v: &Voxels) -> Shape {
                     continue;
                 }
                 let q = [
-                    m.vid(&mut lo, x, yy, z),
-                    m.vid(&mut hi, x, yy, z + 1),
-                    m.vid(&mut hi, x + 1, yy, z + 1),
-                    m.vid(&mut lo, x + 1, yy, z),
+                    m.vid(&mut lo, x, yy, z)?,
+                    m.vid(&mut hi, x, yy, z + 1)?,
+                    m.vid(&mut hi, x + 1, yy, z + 1)?,
+                    m.vid(&mut lo, x + 1, yy, z)?,
                 ];
-                m.quad(q, sb);
+                m.quad(q, sb)?;
             }
         }
         std::mem::swap(&mut lo, &mut hi);
-        hi.fill(NONE);
+        hi.mark = m.next;
     }
-    debug_assert_eq!(m.faces.len() as u128, 2 * quads);
-    debug_assert_eq!(m.positions.len() as u128, vertices);
-
-    let (interior, exterior) = cores(v);
-    Shape {
-        name: name.into(),
-        positions: m.positions,
-        faces: m.faces,
-        genus: p.genus() as u32,
-        interior,
-        exterior,
-        optimal: None,
-    }
+    Ok(())
 }
 
 /// A grid node `(i, j, k)`.
@@ -506,7 +582,7 @@ fn path_to_root(mut n: Node) -> Vec<Node> {
 }
 
 /// Interior and exterior cores, one pair per non-tree edge.
-fn cores(v: &Voxels) -> (Vec<Vec<V3>>, Vec<Vec<V3>>) {
+pub(crate) fn cores(v: &Voxels) -> (Vec<Vec<V3>>, Vec<Vec<V3>>) {
     let p = &v.grid;
     let (s, t, unit) = (p.spacing as f64, p.thickness as f64, v.unit as f64);
     // Extent of a node (and of the beams through it) along each axis.

@@ -4,9 +4,12 @@
 //! Exit status: 0 on success, 2 for bad options or parameters, 1 for I/O
 //! failures. Files are written atomically (temporary file in the target's
 //! directory, then rename), so a reader never sees a half-written surface.
+//! Plates and lattices are streamed ([`GridStream`]), never held in memory.
 
 use clap::{Args, Parser, Subcommand};
-use hantun_gen::{GridParams, KnotParams, ParamError, Shape, TorusParams, VoxPlateParams};
+use hantun_gen::{
+    GridParams, GridStream, KnotParams, ParamError, Shape, TorusParams, VoxPlateParams,
+};
 use std::fs::{self, File};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -206,9 +209,17 @@ fn grid_params(g: &GridArgs, default: [u32; 3], plate: bool) -> Result<GridParam
     Ok(p)
 }
 
-/// Validates the parameters and builds the shape; returns it with the
-/// output options.
-fn build(cmd: ShapeCmd) -> Result<(Shape, OutputArgs), Failure> {
+/// What to write: a shape built in memory, or a grid shape streamed to the
+/// output (plate and lattice, which reach tens of millions of triangles).
+enum Built {
+    Held(Shape),
+    Streamed(GridStream),
+}
+
+/// Validates the parameters and builds the shape (or prepares its stream);
+/// returns it with the output options.
+fn build(cmd: ShapeCmd) -> Result<(Built, OutputArgs), Failure> {
+    use Built::{Held, Streamed};
     Ok(match cmd {
         ShapeCmd::Torus {
             major,
@@ -224,7 +235,7 @@ fn build(cmd: ShapeCmd) -> Result<(Shape, OutputArgs), Failure> {
                 nv,
             };
             p.validate()?;
-            (hantun_gen::torus(&p), out)
+            (Held(hantun_gen::torus(&p)), out)
         }
         ShapeCmd::Knot {
             radius,
@@ -238,15 +249,15 @@ fn build(cmd: ShapeCmd) -> Result<(Shape, OutputArgs), Failure> {
                 sides,
             };
             p.validate()?;
-            (hantun_gen::knot(&p), out)
+            (Held(hantun_gen::knot(&p)), out)
         }
         ShapeCmd::Plate { grid, out } => {
             let p = grid_params(&grid, [3, 1, 0], true)?;
-            (hantun_gen::plate(&p), out)
+            (Streamed(GridStream::plate(&p)), out)
         }
         ShapeCmd::Lattice { grid, out } => {
             let p = grid_params(&grid, [2, 2, 2], false)?;
-            (hantun_gen::lattice(&p), out)
+            (Streamed(GridStream::lattice(&p)), out)
         }
         ShapeCmd::Voxplate {
             k,
@@ -262,7 +273,7 @@ fn build(cmd: ShapeCmd) -> Result<(Shape, OutputArgs), Failure> {
                 thickness,
             };
             p.validate()?;
-            (hantun_gen::voxplate(&p), out)
+            (Held(hantun_gen::voxplate(&p)), out)
         }
     })
 }
@@ -315,7 +326,7 @@ fn write_output(
 fn run() -> Result<(), Failure> {
     let cli = Cli::parse();
     let start = Instant::now();
-    let (mut shape, out) = build(cli.shape)?;
+    let (built, out) = build(cli.shape)?;
     if let Some(a) = out.noise {
         if !(a.is_finite() && a >= 0.0) {
             return Err(Failure::Usage(format!(
@@ -334,44 +345,85 @@ fn run() -> Result<(), Failure> {
             "--cores and -o cannot both write to stdout".into(),
         ));
     }
-    if let Some(seed) = out.rotate {
-        shape.rotate(seed);
-    }
-    if let Some(a) = out.noise {
-        shape.add_noise(a, out.seed.unwrap_or(0));
-    }
-    let generated = start.elapsed();
 
     let io_err = |what: &Path| {
         let what = what.display().to_string();
         move |e: io::Error| Failure::Io(format!("writing {what}: {e}"))
     };
-    write_output(&out.output, |w| shape.write_ply(w, out.ascii)).map_err(io_err(&out.output))?;
-    if let Some(path) = &out.cores {
-        let json = shape.cores_json();
-        write_output(path, |w| writeln!(w, "{json}")).map_err(io_err(path))?;
-    }
-    let optimal = shape.optimal.map_or(String::new(), |o| {
-        let jittered = out.noise.is_some_and(|a| a > 0.0);
-        format!(
-            ", optimal handle {} (total {}), optimal tunnel {} (total {}){}",
-            o.handle,
-            o.handle_total,
-            o.tunnel,
-            o.tunnel_total,
-            if jittered { " before jitter" } else { "" }
-        )
-    });
-    eprintln!(
-        "hantun-gen: {}: {} vertices, {} faces, genus {}{} (generated in {:.2} s, total {:.2} s)",
-        shape.name,
-        shape.positions.len(),
-        shape.faces.len(),
-        shape.genus,
-        optimal,
-        generated.as_secs_f64(),
-        start.elapsed().as_secs_f64()
-    );
+    let write_cores = |json: String| match &out.cores {
+        Some(path) => write_output(path, |w| writeln!(w, "{json}")).map_err(io_err(path)),
+        None => Ok(()),
+    };
+    let (summary, timing) = match built {
+        Built::Held(mut shape) => {
+            if let Some(seed) = out.rotate {
+                shape.rotate(seed);
+            }
+            if let Some(a) = out.noise {
+                shape.add_noise(a, out.seed.unwrap_or(0));
+            }
+            let generated = start.elapsed();
+            write_output(&out.output, |w| shape.write_ply(w, out.ascii))
+                .map_err(io_err(&out.output))?;
+            if out.cores.is_some() {
+                write_cores(shape.cores_json())?;
+            }
+            let optimal = shape.optimal.map_or(String::new(), |o| {
+                let jittered = out.noise.is_some_and(|a| a > 0.0);
+                format!(
+                    ", optimal handle {} (total {}), optimal tunnel {} (total {}){}",
+                    o.handle,
+                    o.handle_total,
+                    o.tunnel,
+                    o.tunnel_total,
+                    if jittered { " before jitter" } else { "" }
+                )
+            });
+            (
+                format!(
+                    "{}: {} vertices, {} faces, genus {}{}",
+                    shape.name,
+                    shape.positions.len(),
+                    shape.faces.len(),
+                    shape.genus,
+                    optimal
+                ),
+                format!(
+                    "generated in {:.2} s, total {:.2} s",
+                    generated.as_secs_f64(),
+                    start.elapsed().as_secs_f64()
+                ),
+            )
+        }
+        Built::Streamed(mut grid) => {
+            // Same order as for a held shape: rotation, then noise.
+            if let Some(seed) = out.rotate {
+                grid = grid.rotate(seed);
+            }
+            if let Some(a) = out.noise {
+                grid = grid.noise(a, out.seed.unwrap_or(0));
+            }
+            write_output(&out.output, |w| grid.write_ply(w, out.ascii))
+                .map_err(io_err(&out.output))?;
+            if out.cores.is_some() {
+                write_cores(grid.cores_json())?;
+            }
+            (
+                format!(
+                    "{}: {} vertices, {} faces, genus {}",
+                    grid.name(),
+                    grid.vertex_count(),
+                    grid.face_count(),
+                    grid.genus()
+                ),
+                format!(
+                    "generated and written in {:.2} s",
+                    start.elapsed().as_secs_f64()
+                ),
+            )
+        }
+    };
+    eprintln!("hantun-gen: {summary} ({timing})");
     Ok(())
 }
 
