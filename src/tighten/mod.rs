@@ -312,8 +312,8 @@ impl Scratch {
             self.settled.push(x);
             let p = self.parent[xi];
             if p == u32::MAX {
-                self.class.extend(std::iter::repeat_n(0, w));
-                self.proj.extend(std::iter::repeat_n(0, pw));
+                self.class.resize(self.class.len() + w, 0);
+                self.proj.resize(self.proj.len() + pw, 0);
             } else {
                 let e = self.parent_edge[xi] as usize;
                 let pi = self.slot[p as usize] as usize;
