@@ -370,6 +370,17 @@ impl Annotation {
             .map(|i| list[i][1] as usize)
     }
 
+    /// A borrowed view for hot loops: [`AnnotationView::class_of`] without the arrays'
+    /// per-access backing check.
+    pub fn view(&self) -> AnnotationView<'_> {
+        AnnotationView {
+            words: self.words,
+            slot: &self.slot,
+            table: &self.table,
+            zero: &self.zero,
+        }
+    }
+
     /// The annotation of edge `e`.
     pub fn class_of(&self, e: usize) -> &[u64] {
         match self.slot[e] {
@@ -448,6 +459,26 @@ impl Annotation {
     /// The two faces of edge `e`, the smaller first.
     pub(crate) fn edge_faces(&self, e: usize) -> [u32; 2] {
         self.edge_faces[e]
+    }
+}
+
+/// The annotations of an [`Annotation`] as plain slices.
+#[derive(Debug, Clone, Copy)]
+pub struct AnnotationView<'a> {
+    words: usize,
+    slot: &'a [u32],
+    table: &'a [u64],
+    zero: &'a [u64],
+}
+
+impl<'a> AnnotationView<'a> {
+    /// The annotation of edge `e`, as [`Annotation::class_of`].
+    #[inline]
+    pub fn class_of(&self, e: usize) -> &'a [u64] {
+        match self.slot[e] {
+            NONE => self.zero,
+            r => &self.table[r as usize * self.words..(r as usize + 1) * self.words],
+        }
     }
 }
 

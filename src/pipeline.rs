@@ -235,11 +235,18 @@ fn component_loops(
     observer.advance(faces);
     observer.begin(Phase::Link, 2 * genus as u64);
     let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
-    let classified = classify::classify(
+    // Linking memory: about 360 bytes per walk edge at the peak (measured), kept within the
+    // store's working memory.
+    let max_edges = surface
+        .store()
+        .working_memory()
+        .map_or(usize::MAX, |b| (b / 400).max(1 << 12) as usize);
+    let classified = classify::classify_bounded(
         &surface.positions,
         &surface.triangles,
         &basis,
         genus as usize,
+        max_edges,
     )?;
     let mut handles: Vec<Vec<Vec<u32>>> = classified.handles.into_iter().map(|c| c.walks).collect();
     let mut tunnels: Vec<Vec<Vec<u32>>> = classified.tunnels.into_iter().map(|c| c.walks).collect();

@@ -186,7 +186,8 @@ pub struct LoopsArgs {
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub max_rounds: u32,
     /// Bound on the process's anonymous memory, e.g. `768M`, `4G`: arrays of the mesh's
-    /// size beyond 5/8 of it go to memory-mapped spill files in the work directory (default:
+    /// size beyond 1/4 of it go to memory-mapped spill files in the work directory, and the
+    /// linking step works in blocks within half of it (default:
     /// half the available memory, at most 3/4 of the data limit `prlimit --data` sets).
     #[arg(long, value_name = "SIZE", value_parser = hantun::storage::budget::parse_size)]
     pub memory_budget: Option<u64>,
@@ -231,16 +232,6 @@ fn print_stats(s: &hantun::output::RunStats) {
         mib(s.spilled),
         mib(s.spilled_peak)
     );
-    for p in &s.phases {
-        let _ = writeln!(
-            err,
-            "hantun: stats: {:<9} {:>9.3} s  peak resident {:>7.0} MiB  anonymous {:>7.0} MiB",
-            p.phase,
-            p.seconds,
-            mib(p.peak_resident),
-            mib(p.peak_anonymous)
-        );
-    }
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -279,10 +270,7 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         .memory_budget
         .or_else(hantun::storage::budget::default_budget);
     let store = match budget {
-        Some(b) => Store::bounded(
-            hantun::storage::budget::heap_share(b),
-            args.work_dir.as_deref(),
-        )?,
+        Some(b) => Store::bounded(b, args.work_dir.as_deref())?,
         None => Store::in_memory(),
     };
     remove_on_interrupt(&store);

@@ -59,14 +59,29 @@ impl Record {
     fn close(&mut self) {
         self.sample();
         if let Some(c) = self.current.take() {
-            self.done.push(PhaseStats {
+            let p = PhaseStats {
                 phase: c.phase.name(),
                 seconds: c.start.elapsed().as_secs_f64(),
                 peak_resident: c.peak_rss,
                 peak_anonymous: c.peak_anon,
-            });
+            };
+            // As each phase ends, so that a long run shows where it is.
+            print_phase(&p);
+            self.done.push(p);
         }
     }
+}
+
+/// Prints one phase's figures on stderr.
+pub fn print_phase(p: &PhaseStats) {
+    let mib = |b: u64| b as f64 / (1 << 20) as f64;
+    eprintln!(
+        "hantun: stats: {:<9} {:>9.3} s  peak resident {:>7.0} MiB  anonymous {:>7.0} MiB",
+        p.phase,
+        p.seconds,
+        mib(p.peak_resident),
+        mib(p.peak_anonymous)
+    );
 }
 
 /// The observer of one `hantun loops` run.

@@ -421,6 +421,74 @@ pub fn linking_numbers(
     linking_numbers_with(positions, triangles, cycles, &attempts)
 }
 
+/// [`linking_numbers`] within a memory bound: the cycles are cut into blocks of at most
+/// `max_edges / 2` walk edges (a cycle longer than that is a block of its own), and each
+/// pair of blocks is computed by [`linking_numbers`] on the union of the two. The memory of
+/// one call grows with the walk edges it holds (measured: about 360 bytes per walk edge at
+/// the peak), so the peak follows `max_edges`, not the total. Linking and intersection
+/// numbers are exact integers, so the result is the one of a single call; only the work
+/// counts differ. The cost is about `blocks + 1` times one call's.
+///
+/// # Errors
+/// As [`linking_numbers`].
+pub fn linking_numbers_blocked(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    cycles: &[Vec<u32>],
+    max_edges: usize,
+) -> Result<LinkingNumbers> {
+    let m = cycles.len();
+    let total: usize = cycles.iter().map(Vec::len).sum();
+    if total <= max_edges {
+        return linking_numbers(positions, triangles, cycles);
+    }
+    let half = (max_edges / 2).max(1);
+    let mut blocks: Vec<Vec<usize>> = vec![Vec::new()];
+    let mut size = 0;
+    for (c, w) in cycles.iter().enumerate() {
+        if size > 0 && size + w.len() > half {
+            blocks.push(Vec::new());
+            size = 0;
+        }
+        blocks.last_mut().expect("a block").push(c);
+        size += w.len();
+    }
+    let mut out = LinkingNumbers {
+        count: m,
+        lk: vec![0; m * m],
+        intersection: vec![0; m * m],
+        stats: LinkingStats {
+            cycles: m as u64,
+            walk_edges: total as u64,
+            ..LinkingStats::default()
+        },
+        under: vec![0; m * m],
+    };
+    for a in 0..blocks.len() {
+        for b in a..blocks.len() {
+            let ids: Vec<usize> = if a == b {
+                blocks[a].clone()
+            } else {
+                blocks[a].iter().chain(&blocks[b]).copied().collect()
+            };
+            let sub: Vec<Vec<u32>> = ids.iter().map(|&c| cycles[c].clone()).collect();
+            let r = linking_numbers(positions, triangles, &sub)?;
+            let k = ids.len();
+            for (li, &i) in ids.iter().enumerate() {
+                for (lj, &j) in ids.iter().enumerate() {
+                    out.lk[i * m + j] = r.lk[li * k + lj];
+                    out.under[i * m + j] = r.under[li * k + lj];
+                    out.intersection[i * m + j] = r.intersection[li * k + lj];
+                }
+            }
+            out.stats.passes += r.stats.passes;
+            out.stats.retried_pairs += r.stats.retried_pairs;
+            out.stats.pushed_points += r.stats.pushed_points;
+        }
+    }
+    Ok(out)
+}
+
 /// [`linking_numbers`] with the given sequence of `(relative eps, projection direction)`
 /// passes: the first for all pairs, each further one for the pairs still failing.
 fn linking_numbers_with(

@@ -45,13 +45,29 @@ pub fn classify(
     basis: &[Vec<u32>],
     genus: usize,
 ) -> Result<Classified> {
+    classify_bounded(positions, triangles, basis, genus, usize::MAX)
+}
+
+/// [`classify`] with the linking numbers computed in blocks of at most `max_edges` walk
+/// edges ([`linking::linking_numbers_blocked`]): the same result in bounded memory.
+///
+/// # Errors
+/// As [`classify`].
+pub fn classify_bounded(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    basis: &[Vec<u32>],
+    genus: usize,
+    max_edges: usize,
+) -> Result<Classified> {
     let m = basis.len();
     if m != 2 * genus {
         return Err(Error::Internal(format!(
             "{m} basis loops for genus {genus}"
         )));
     }
-    let forms = linking::linking_forms(positions, triangles, basis)?;
+    let forms =
+        linking::linking_numbers_blocked(positions, triangles, basis, max_edges)?.forms()?;
     if z2::rank(&forms.intersection) != m {
         return Err(Error::Internal(
             "the lifted and dual loops are not a basis of H1 (singular intersection form)".into(),

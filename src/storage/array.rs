@@ -33,6 +33,8 @@ use crate::error::{Error, Result};
 pub struct Store(Arc<Inner>);
 
 struct Inner {
+    /// The memory budget (`None`: unbounded).
+    budget: Option<u64>,
     /// Bytes of arrays allowed on the heap at once (`u64::MAX`: no limit).
     heap_limit: u64,
     heap_used: AtomicU64,
@@ -97,6 +99,7 @@ impl Store {
 
     fn with(heap_limit: u64, dir: Option<WorkDir>) -> Store {
         Store(Arc::new(Inner {
+            budget: None,
             heap_limit,
             heap_used: AtomicU64::new(0),
             heap_peak: AtomicU64::new(0),
@@ -108,13 +111,16 @@ impl Store {
         }))
     }
 
-    /// A store whose heap arrays stay under `heap_limit` bytes; larger demands go to unnamed
-    /// files in `work_dir`, or in a fresh temporary directory (removed when the store is
-    /// dropped) when `work_dir` is `None`.
+    /// A store for a memory budget of `budget` bytes: its heap arrays stay under
+    /// [`super::budget::heap_share`] of it; larger demands go to unnamed files in
+    /// `work_dir`, or in a fresh temporary directory (removed when the store is dropped)
+    /// when `work_dir` is `None`. Half the budget is for the stages' own working memory
+    /// ([`Store::working_memory`]).
     ///
     /// # Errors
     /// [`Error::Options`] when the directory does not exist or a file cannot be made in it.
-    pub fn bounded(heap_limit: u64, work_dir: Option<&Path>) -> Result<Store> {
+    pub fn bounded(budget: u64, work_dir: Option<&Path>) -> Result<Store> {
+        let heap_limit = super::budget::heap_share(budget);
         let dir = match work_dir {
             Some(p) => {
                 if !p.is_dir() {
@@ -143,7 +149,22 @@ impl Store {
                 dir.path().display()
             ))
         })?;
-        Ok(Store::with(heap_limit, Some(dir)))
+        let mut store = Store::with(heap_limit, Some(dir));
+        if let Some(inner) = Arc::get_mut(&mut store.0) {
+            inner.budget = Some(budget);
+        }
+        Ok(store)
+    }
+
+    /// The memory budget, if the store has one.
+    pub fn budget(&self) -> Option<u64> {
+        self.0.budget
+    }
+
+    /// Working memory a stage may take on the heap besides the arrays (half the budget);
+    /// `None` for an in-memory store (no bound).
+    pub fn working_memory(&self) -> Option<u64> {
+        self.0.budget.map(|b| b / 2)
     }
 
     /// The largest run an external sort should sort at once: a quarter of the heap share

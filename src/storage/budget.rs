@@ -1,9 +1,10 @@
 //! The memory budget: parsing `--memory-budget` and the default share of the machine.
 //!
-//! The budget bounds the process's anonymous memory. Of it, a fixed share goes to the large
-//! arrays of a [`Store`](super::Store) ([`heap_share`]); the rest is headroom for what is
-//! not an array of the mesh's size: the level-set front, loops, the balls of the
-//! shortest-path trees, allocator slack.
+//! The budget bounds the process's anonymous memory. A quarter goes to the large arrays of
+//! a [`Store`](super::Store) on the heap ([`heap_share`]; beyond it they spill to mapped
+//! files, which are page cache, not anonymous memory); half is the working memory of the
+//! stages (the linking step sizes its blocks by it); the last quarter is headroom for the
+//! level-set front, loops, the balls of the shortest-path trees, allocator slack.
 
 use std::fs;
 
@@ -37,7 +38,7 @@ pub fn parse_size(text: &str) -> Result<u64, String> {
 
 /// The part of a budget that the arrays of a store may take on the heap.
 pub fn heap_share(budget: u64) -> u64 {
-    budget / 8 * 5
+    budget / 4
 }
 
 /// The default budget: half of the memory available now, lowered to three quarters of the

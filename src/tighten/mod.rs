@@ -266,11 +266,6 @@ impl Scratch {
         }
     }
 
-    #[inline]
-    fn done(&self, v: usize) -> bool {
-        self.slot[v] != u32::MAX
-    }
-
     fn reset(&mut self) {
         for &v in &self.touched {
             self.dist[v as usize] = f64::INFINITY;
@@ -296,50 +291,68 @@ impl Scratch {
     ) {
         self.reset();
         let (w, pw) = (ann.words(), proj.words);
+        // Plain slices for the hot loop: an `Array` dereference checks its backing, and
+        // the compiler cannot hoist that check out of a loop that writes through `self`.
+        let Scratch {
+            dist,
+            parent,
+            parent_edge,
+            slot,
+            class,
+            proj: pclass,
+            touched,
+            settled,
+        } = self;
+        let (dist, parent, parent_edge, slot): (&mut [f64], &mut [u32], &mut [u32], &mut [u32]) =
+            (dist, parent, parent_edge, slot);
+        let (link, starts, length, edge): (&[u32], &[u32], &[f64], &[u32]) =
+            (&s.link, &s.link_start, &gr.length, &gr.edge);
+        let pedge: &[u64] = &proj.edge;
+        let ann = ann.view();
         let mut heap = BinaryHeap::new();
-        self.dist[root as usize] = 0.0;
-        self.touched.push(root);
+        dist[root as usize] = 0.0;
+        touched.push(root);
         heap.push(Queued(0.0, root));
         while let Some(Queued(d, x)) = heap.pop() {
             let xi = x as usize;
-            if self.done(xi) || d > self.dist[xi] {
+            if slot[xi] != u32::MAX || d > dist[xi] {
                 continue;
             }
             if d > radius {
                 break;
             }
-            self.slot[xi] = self.settled.len() as u32;
-            self.settled.push(x);
-            let p = self.parent[xi];
+            slot[xi] = settled.len() as u32;
+            settled.push(x);
+            let p = parent[xi];
             if p == u32::MAX {
-                self.class.resize(self.class.len() + w, 0);
-                self.proj.resize(self.proj.len() + pw, 0);
+                class.resize(class.len() + w, 0);
+                pclass.resize(pclass.len() + pw, 0);
             } else {
-                let e = self.parent_edge[xi] as usize;
-                let pi = self.slot[p as usize] as usize;
-                for k in 0..w {
-                    self.class.push(self.class[pi * w + k] ^ ann.class_of(e)[k]);
+                let e = parent_edge[xi] as usize;
+                let pi = slot[p as usize] as usize;
+                let a = ann.class_of(e);
+                for (k, &x) in a.iter().enumerate() {
+                    class.push(class[pi * w + k] ^ x);
                 }
                 for k in 0..pw {
-                    self.proj
-                        .push(self.proj[pi * pw + k] ^ proj.edge[e * pw + k]);
+                    pclass.push(pclass[pi * pw + k] ^ pedge[e * pw + k]);
                 }
             }
-            for h in s.half_edges(x) {
-                let y = s.link[h as usize];
+            for h in starts[xi]..starts[xi + 1] {
+                let y = link[h as usize];
                 let yi = y as usize;
-                if self.done(yi) {
+                if slot[yi] != u32::MAX {
                     continue;
                 }
-                let nd = d + gr.length[h as usize];
-                let old = self.dist[yi];
-                if nd < old || (nd == old && x < self.parent[yi]) {
+                let nd = d + length[h as usize];
+                let old = dist[yi];
+                if nd < old || (nd == old && x < parent[yi]) {
                     if old == f64::INFINITY {
-                        self.touched.push(y);
+                        touched.push(y);
                     }
-                    self.dist[yi] = nd;
-                    self.parent[yi] = x;
-                    self.parent_edge[yi] = gr.edge[h as usize];
+                    dist[yi] = nd;
+                    parent[yi] = x;
+                    parent_edge[yi] = edge[h as usize];
                     heap.push(Queued(nd, y));
                 }
             }
@@ -369,26 +382,29 @@ fn candidates(
 ) -> Vec<Candidate> {
     t.grow(s, gr, ann, proj, root, limit / 2.0);
     let (w, pw) = (ann.words(), proj.words);
+    let ann = ann.view();
+    let (link, starts, glen, gedge): (&[u32], &[u32], &[f64], &[u32]) =
+        (&s.link, &s.link_start, &gr.length, &gr.edge);
+    let (dist, parent, slot): (&[f64], &[u32], &[u32]) = (&t.dist, &t.parent, &t.slot);
+    let pedge: &[u64] = &proj.edge;
     let mut best: HashMap<Vec<u64>, Candidate> = HashMap::new();
     for &u in &t.settled {
-        let (ui, du) = (u as usize, t.dist[u as usize]);
-        let su = t.slot[ui] as usize;
-        for h in s.half_edges(u) {
-            let v = s.link[h as usize];
+        let (ui, du) = (u as usize, dist[u as usize]);
+        let su = slot[ui] as usize;
+        for h in starts[ui]..starts[ui + 1] {
+            let v = link[h as usize];
             let vi = v as usize;
-            if v <= u || !t.done(vi) || t.parent[vi] == u || t.parent[ui] == v {
+            if v <= u || slot[vi] == u32::MAX || parent[vi] == u || parent[ui] == v {
                 continue;
             }
-            let length = du + gr.length[h as usize] + t.dist[vi];
+            let length = du + glen[h as usize] + dist[vi];
             if length >= limit {
                 continue;
             }
-            let e = gr.edge[h as usize] as usize;
-            let sv = t.slot[vi] as usize;
+            let e = gedge[h as usize] as usize;
+            let sv = slot[vi] as usize;
             // In the span iff the projection vanishes.
-            if (0..pw)
-                .any(|k| t.proj[su * pw + k] ^ t.proj[sv * pw + k] ^ proj.edge[e * pw + k] != 0)
-            {
+            if (0..pw).any(|k| t.proj[su * pw + k] ^ t.proj[sv * pw + k] ^ pedge[e * pw + k] != 0) {
                 continue;
             }
             // Most edges close null loops: test for zero before allocating the class.

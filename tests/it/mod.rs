@@ -1,5 +1,6 @@
 //! Modules of the integration test binary.
 
+mod bounded;
 mod cli;
 mod gen_shapes;
 mod lift;

@@ -1,0 +1,137 @@
+//! Bounded memory (issue 5): a run whose arrays spill to files and whose linking step works
+//! in blocks gives byte-for-byte the result of the in-memory run, and its loops pass the
+//! independent checks of generated shapes.
+
+use hantun::input::{read_mesh, read_mesh_in};
+use hantun::pipeline::{find_loops, LoopOptions};
+use hantun::storage::Store;
+use hantun_gen::GridParams;
+
+use super::loops::check_against_cores;
+use super::util::{hantun, shared_meshes};
+
+/// A budget so small that every array of the mesh's size spills and the linking blocks are
+/// the smallest allowed.
+const TINY: u64 = 64 << 10;
+
+#[test]
+fn bounded_results_are_byte_identical_on_every_shared_closed_mesh() {
+    let Some(dir) = shared_meshes() else { return };
+    for name in [
+        "kitten",
+        "rocker_arm",
+        "eight",
+        "cup",
+        "3holes",
+        "fertility",
+        "botijo",
+        "rolling_stage",
+        "casting",
+        "boot",
+        "heptoroid",
+        "tray_bottom_cad",
+    ] {
+        let path = dir.join(format!("{name}.ply"));
+        let options = LoopOptions::default();
+        let free = find_loops(&read_mesh(&path).unwrap(), &path, &options)
+            .unwrap()
+            .to_json()
+            .unwrap();
+        let store = Store::bounded(TINY, None).unwrap();
+        let mesh = read_mesh_in(&path, &store).unwrap();
+        let bounded = find_loops(&mesh, &path, &options)
+            .unwrap()
+            .to_json()
+            .unwrap();
+        assert!(store.stats().spilled > 0, "{name}");
+        assert_eq!(store.stats().fallbacks, 0, "{name}");
+        assert!(
+            free == bounded,
+            "{name}: bounded and in-memory results differ"
+        );
+    }
+}
+
+#[test]
+fn a_bounded_lattice_passes_the_core_curve_checks() {
+    // Genus 28: 56 basis loops, whose walks exceed the smallest linking block, so the
+    // linking numbers come from several blocks.
+    let s = hantun_gen::lattice(&GridParams::lattice(2, 2, 2));
+    let store = Store::bounded(TINY, None).unwrap();
+    let mesh = hantun::Mesh {
+        positions: store.from_vec(s.positions.clone()),
+        triangles: store.from_vec(s.faces.clone()),
+        polygons: s.faces.len() as u64,
+    };
+    let r = find_loops(&mesh, "lattice.ply".as_ref(), &LoopOptions::default()).unwrap();
+    check_against_cores("bounded lattice 2x2x2", &s, &r);
+}
+
+#[test]
+fn the_cli_spills_into_the_work_dir_and_leaves_it_empty() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("torus.ply");
+    std::fs::write(&mesh, super::util::torus_ply_le()).unwrap();
+    let work = dir.path().join("work");
+    std::fs::create_dir(&work).unwrap();
+    let (a, b) = (dir.path().join("a.json"), dir.path().join("b.json"));
+    let run = |out: &std::path::Path, extra: &[&str]| {
+        let mut args = vec!["loops", mesh.to_str().unwrap(), "-o", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let r = hantun(&args, None);
+        assert_eq!(
+            r.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        r
+    };
+    run(&a, &[]);
+    let r = run(
+        &b,
+        &[
+            "--memory-budget",
+            "4k",
+            "--work-dir",
+            work.to_str().unwrap(),
+            "--stats",
+        ],
+    );
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("stats: tighten") && err.contains("peak anonymous"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_dir(&work).unwrap().count(),
+        0,
+        "spill files have no name"
+    );
+    let mut with: serde_json::Value = serde_json::from_slice(&std::fs::read(&b).unwrap()).unwrap();
+    let stats = with.as_object_mut().unwrap().remove("stats").unwrap();
+    assert_eq!(stats["memory_budget"], 4096);
+    assert!(stats["spilled"].as_u64().unwrap() > 0, "{stats}");
+    let phases: Vec<&str> = stats["phases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["phase"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        phases,
+        ["read", "surface", "reeb", "lift", "link", "annotate", "tighten", "write"]
+    );
+    let without: serde_json::Value = serde_json::from_slice(&std::fs::read(&a).unwrap()).unwrap();
+    assert_eq!(with, without, "only the stats differ");
+
+    for bad in [
+        &["--memory-budget", "lots"][..],
+        &["--work-dir", "/nonexistent/x"],
+    ] {
+        let mut args = vec!["loops", mesh.to_str().unwrap(), "-o", a.to_str().unwrap()];
+        args.extend_from_slice(bad);
+        let r = hantun(&args, None);
+        assert_eq!(r.status.code(), Some(2), "{bad:?}");
+    }
+}
