@@ -112,9 +112,7 @@ pub fn find_loops_observed(
     }
     // Validate and extract every component first, so that the first bad one is reported
     // before any work is done.
-    let surfaces: Vec<Surface> = (0..labels.count)
-        .map(|c| Surface::extract_ordered(mesh, &labels, c, path, dir))
-        .collect::<Result<_>>()?;
+    let surfaces: Vec<Surface> = Surface::extract_all_ordered(mesh, &labels, path, dir)?;
     drop(labels);
     observer.advance(mesh.triangles.len() as u64);
     // One component reports its own phases; several, run in parallel, report as a whole.

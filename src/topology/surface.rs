@@ -126,6 +126,127 @@ impl Surface {
         Surface::build(mesh, labels, component, path, Some(direction))
     }
 
+    /// Every component of `mesh` at once, each as [`Surface::extract_ordered`] gives it (in
+    /// component order).
+    ///
+    /// The rotation system is built once for the whole mesh in input ids, where the faces of
+    /// a file mostly name nearby vertices, so its writes stay local; each component then
+    /// gathers its rings in sweep order. Only when the mesh is not closed, manifold and
+    /// consistently oriented everywhere does it fall back to [`Surface::extract_ordered`]
+    /// per component (which names the offending element or re-orients).
+    ///
+    /// # Errors
+    /// As [`Surface::extract`], for the first offending component.
+    pub fn extract_all_ordered(
+        mesh: &Mesh,
+        labels: &Components,
+        path: &std::path::Path,
+        direction: [f64; 3],
+    ) -> Result<Vec<Surface>> {
+        let store = mesh.positions.store().clone();
+        let nv = mesh.positions.len();
+        let links = {
+            let kept: Array<[u32; 3]> = store.collect(
+                mesh.triangles
+                    .iter()
+                    .filter(|t| labels.of_triangle(t).is_some())
+                    .copied(),
+            );
+            rotation_system(&store, nv, &kept, true)
+        };
+        let Ok((old_start, old_link)) = links else {
+            return (0..labels.count)
+                .map(|c| Surface::extract_ordered(mesh, labels, c, path, direction))
+                .collect();
+        };
+        // Sweep order within each component: one sort of (component, height, id).
+        let d = direction;
+        let height = |p: &[f64; 3]| p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
+        let keys: Array<[u64; 3]> = store.collect((0..nv).filter_map(|v| {
+            let c = labels.of_vertex[v];
+            (c != u32::MAX).then(|| [c as u64, height_key(height(&mesh.positions[v])), v as u64])
+        }));
+        let keys = sort::sort_records(keys, store.run_bytes());
+        let mut local: Array<u32> = store.filled(nv, u32::MAX);
+        let mut ranges = vec![0usize; labels.count as usize + 1];
+        for (i, k) in keys.iter().enumerate() {
+            ranges[k[0] as usize + 1] = i + 1;
+        }
+        for c in 0..labels.count as usize {
+            ranges[c + 1] = ranges[c + 1].max(ranges[c]);
+        }
+        for c in 0..labels.count as usize {
+            for i in ranges[c]..ranges[c + 1] {
+                local[keys[i][2] as usize] = (i - ranges[c]) as u32;
+            }
+        }
+        // Rings and positions scattered in input order, for all components in one pass: the
+        // reads (rings, positions, the new ids of neighbours) stay local because files list
+        // nearby vertices together, and scattered writes do not stall as scattered reads do.
+        let ncomp = labels.count as usize;
+        let size = |c: usize| ranges[c + 1] - ranges[c];
+        let mut positions: Vec<Array<[f64; 3]>> =
+            (0..ncomp).map(|c| store.zeroed(size(c))).collect();
+        let mut starts: Vec<Array<u32>> = (0..ncomp).map(|c| store.zeroed(size(c) + 1)).collect();
+        for g in 0..nv {
+            let c = labels.of_vertex[g];
+            if c != u32::MAX {
+                let (c, i) = (c as usize, local[g] as usize);
+                positions[c][i] = mesh.positions[g];
+                starts[c][i + 1] = old_start[g + 1] - old_start[g];
+            }
+        }
+        for st in starts.iter_mut() {
+            for i in 1..st.len() {
+                st[i] += st[i - 1];
+            }
+        }
+        let mut links: Vec<Array<u32>> = starts
+            .iter()
+            .map(|st| store.zeroed(st[st.len() - 1] as usize))
+            .collect();
+        for g in 0..nv {
+            let c = labels.of_vertex[g];
+            if c != u32::MAX {
+                let c = c as usize;
+                let at = starts[c][local[g] as usize] as usize;
+                let (a, b) = (old_start[g] as usize, old_start[g + 1] as usize);
+                for (k, &w) in old_link[a..b].iter().enumerate() {
+                    links[c][at + k] = local[w as usize];
+                }
+            }
+        }
+        drop((old_start, old_link, local));
+        let mut out = Vec::with_capacity(ncomp);
+        let parts = positions.into_iter().zip(starts).zip(links);
+        for (c, ((positions, link_start), mut link)) in parts.enumerate() {
+            let global: Array<VertexId> = store.from_fn(size(c), |i| keys[ranges[c] + i][2] as u32);
+            let n = global.len();
+            // Each face once, from its smallest vertex, counter-clockwise as the ring says.
+            let mut triangles: Array<[u32; 3]> = store.with_capacity(link.len() / 3);
+            for v in 0..n as u32 {
+                let ring =
+                    &link[link_start[v as usize] as usize..link_start[v as usize + 1] as usize];
+                for k in 0..ring.len() {
+                    let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+                    if v < a && v < b {
+                        triangles.push([v, a, b]);
+                    }
+                }
+            }
+            orient_outward(&positions, &mut triangles, &link_start, &mut link);
+            out.push(Surface {
+                global,
+                positions,
+                triangles,
+                link_start,
+                link,
+                reoriented_faces: 0,
+            });
+        }
+        Ok(out)
+    }
+
     fn build(
         mesh: &Mesh,
         labels: &Components,
@@ -169,11 +290,11 @@ impl Surface {
 
         let n = positions.len();
         let mut reoriented = 0u64;
-        let (link_start, mut link) = match rotation_system(&store, n, &triangles) {
+        let (link_start, mut link) = match rotation_system(&store, n, &triangles, false) {
             Ok(r) => r,
             Err(_) => {
                 reoriented = orient(&mut triangles, component, &bad, &name)?;
-                match rotation_system(&store, n, &triangles) {
+                match rotation_system(&store, n, &triangles, false) {
                     Ok(r) => r,
                     Err(v) => {
                         return Err(bad(
@@ -185,26 +306,7 @@ impl Surface {
             }
         };
 
-        // Outward: a positive enclosed volume.
-        let volume: f64 = triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| positions[v as usize]);
-                a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-                    + a[2] * (b[0] * c[1] - b[1] * c[0])
-            })
-            .sum();
-        if volume < 0.0 {
-            for t in triangles.iter_mut() {
-                t.swap(1, 2);
-            }
-            // Each ring, reversed, starting from the same neighbour.
-            for v in 0..n {
-                let ring = &mut link[link_start[v] as usize..link_start[v + 1] as usize];
-                ring[1..].reverse();
-            }
-        }
-
+        orient_outward(&positions, &mut triangles, &link_start, &mut link);
         Ok(Surface {
             global,
             positions,
@@ -216,6 +318,32 @@ impl Surface {
     }
 }
 
+/// Flips the surface when its faces point inward (a negative enclosed volume): every face,
+/// and every ring reversed from the same first neighbour.
+fn orient_outward(
+    positions: &[[f64; 3]],
+    triangles: &mut [[u32; 3]],
+    link_start: &[u32],
+    link: &mut [u32],
+) {
+    let volume: f64 = triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| positions[v as usize]);
+            a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                + a[2] * (b[0] * c[1] - b[1] * c[0])
+        })
+        .sum();
+    if volume < 0.0 {
+        for t in triangles.iter_mut() {
+            t.swap(1, 2);
+        }
+        for v in 0..link_start.len() - 1 {
+            link[link_start[v] as usize..link_start[v + 1] as usize][1..].reverse();
+        }
+    }
+}
+
 /// The rotation system of `triangles` as they are oriented: per vertex, its neighbours in
 /// the cyclic order the faces give. `Err(v)` names a vertex where that order is not a single
 /// cycle in which each neighbour comes once (a boundary, a non-manifold edge or vertex, or
@@ -224,6 +352,7 @@ fn rotation_system(
     store: &Store,
     n: usize,
     triangles: &[[u32; 3]],
+    allow_unused: bool,
 ) -> std::result::Result<(Array<u32>, Array<u32>), u32> {
     let mut link_start: Array<u32> = store.zeroed(n + 1);
     for t in triangles {
@@ -253,6 +382,9 @@ fn rotation_system(
         group.sort_unstable();
         let d = group.len();
         if d == 0 {
+            if allow_unused {
+                continue;
+            }
             return Err(v as u32);
         }
         let start = group[0][0];

@@ -135,3 +135,55 @@ fn the_cli_spills_into_the_work_dir_and_leaves_it_empty() {
         assert_eq!(r.status.code(), Some(2), "{bad:?}");
     }
 }
+
+#[test]
+fn components_are_extracted_together_and_tagged() {
+    // Two tori, the second shifted and listed first in the vertex order: each component's
+    // loops must link its own core curves and carry its component number.
+    let t = hantun_gen::torus(&hantun_gen::TorusParams::default());
+    let n = t.positions.len() as u32;
+    let shift = |p: &[f64; 3]| [p[0] + 10.0, p[1], p[2]];
+    let positions: Vec<[f64; 3]> = t
+        .positions
+        .iter()
+        .map(shift)
+        .chain(t.positions.iter().copied())
+        .collect();
+    let faces: Vec<[u32; 3]> = t
+        .faces
+        .iter()
+        .map(|f| f.map(|v| v + n))
+        .chain(t.faces.iter().map(|f| f.map(|v| v)))
+        .collect();
+    let mesh = hantun::Mesh {
+        positions: positions.into(),
+        triangles: faces.into(),
+        polygons: 2 * t.faces.len() as u64,
+    };
+    let r = find_loops(&mesh, "two.ply".as_ref(), &LoopOptions::default()).unwrap();
+    assert_eq!(r.components.len(), 2);
+    let alone = find_loops(
+        &hantun::Mesh {
+            positions: t.positions.clone().into(),
+            triangles: t.faces.clone().into(),
+            polygons: t.faces.len() as u64,
+        },
+        "one.ply".as_ref(),
+        &LoopOptions::default(),
+    )
+    .unwrap();
+    for (family, single) in [(&r.handles, &alone.handles), (&r.tunnels, &alone.tunnels)] {
+        assert_eq!(family.len(), 2);
+        for l in family.iter() {
+            // Component 0 is the one of the first face: the shifted torus (ids n..2n).
+            let in_first = l.cycles.iter().flatten().all(|&v| v >= n);
+            let in_second = l.cycles.iter().flatten().all(|&v| v < n);
+            assert!(
+                (l.component == 0 && in_first) || (l.component == 1 && in_second),
+                "loop of component {} on the wrong torus",
+                l.component
+            );
+            assert!((l.length - single[0].length).abs() < 1e-9 * single[0].length);
+        }
+    }
+}

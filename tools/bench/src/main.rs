@@ -143,13 +143,13 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     lap("read", f);
     let labels = topology::components(&mesh);
     lap("components", f);
-    let surface = topology::surface::Surface::extract_ordered(
+    let surface = topology::surface::Surface::extract_all_ordered(
         &mesh,
         &labels,
-        0,
         file,
         reeb::DEFAULT_DIRECTION,
-    )?;
+    )?
+    .swap_remove(0);
     drop(mesh);
     lap("height sort + surface", f);
     // Local ids are sweep positions.
