@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use hantun::output::PhaseStats;
 use hantun::progress::{Observer, Phase};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 
 /// A `/proc/self/status` field in bytes (0 when unavailable).
 pub fn status_bytes(key: &str) -> u64 {
@@ -158,12 +158,29 @@ impl Observer for Monitor {
         if self.bars {
             self.end_bar();
             let bar = ProgressBar::with_draw_target(Some(work), ProgressDrawTarget::stderr());
-            let template = format!(
-                "{{prefix:>9}} [{{bar:30}}] {{human_pos}}/{{human_len}} {} ({{per_sec}}, ETA {{eta}})",
-                phase.unit()
-            );
+            let unit = phase.unit();
+            let template = if work == 0 && phase != Phase::Tighten {
+                "{prefix:>9} {spinner} {elapsed}".to_string()
+            } else {
+                format!(
+                    "{{prefix:>9}} [{{bar:30}}] {{human_pos}}/{{human_len}} {unit} ({{rate}}, ETA {{eta}})"
+                )
+            };
             if let Ok(style) = ProgressStyle::with_template(&template) {
-                bar.set_style(style.progress_chars("=> "));
+                let style = style.progress_chars("=> ").with_key(
+                    "rate",
+                    |s: &ProgressState, w: &mut dyn std::fmt::Write| {
+                        let r = s.per_sec();
+                        let _ = if r >= 1e6 {
+                            write!(w, "{:.1}M/s", r / 1e6)
+                        } else if r >= 1e3 {
+                            write!(w, "{:.1}K/s", r / 1e3)
+                        } else {
+                            write!(w, "{r:.1}/s")
+                        };
+                    },
+                );
+                bar.set_style(style);
             }
             bar.set_prefix(phase.name());
             *self.bar.lock().unwrap_or_else(|e| e.into_inner()) = Some(bar);
