@@ -301,6 +301,31 @@ impl Annotation {
                 table[target + w] = x;
             }
         }
+        drop(order);
+        drop(up_edge);
+        // Only the edges that a dual cycle crosses have a non-zero annotation (a few per cent
+        // of them on fine meshes): keep rows for those alone.
+        let mut nonzero = 0u32;
+        for e in 0..ne {
+            let r = slot[e];
+            if r == NONE {
+                continue;
+            }
+            let row = r as usize * words..(r as usize + 1) * words;
+            if table[row.clone()].iter().all(|&x| x == 0) {
+                slot[e] = NONE;
+            } else {
+                let to = nonzero as usize * words;
+                table.copy_within(row, to);
+                slot[e] = nonzero;
+                nonzero += 1;
+            }
+        }
+        let table = {
+            let mut t = store.with_capacity(nonzero as usize * words);
+            t.extend_from_slice(&table[..nonzero as usize * words]);
+            t
+        };
 
         let ann = Annotation {
             genus,
@@ -379,6 +404,21 @@ impl Annotation {
             table: &self.table,
             zero: &self.zero,
         }
+    }
+
+    /// The row of edge `e`'s annotation among the non-zero ones (`None`: zero). Rows are
+    /// numbered `0..nonzero_rows()` in increasing order of edge id.
+    #[inline]
+    pub fn row(&self, e: usize) -> Option<usize> {
+        match self.slot[e] {
+            NONE => None,
+            r => Some(r as usize),
+        }
+    }
+
+    /// The number of edges with a non-zero annotation.
+    pub fn nonzero_rows(&self) -> usize {
+        self.table.len() / self.words.max(1)
     }
 
     /// The annotation of edge `e`.
@@ -472,6 +512,15 @@ pub struct AnnotationView<'a> {
 }
 
 impl<'a> AnnotationView<'a> {
+    /// The row of edge `e`'s annotation, as [`Annotation::row`].
+    #[inline]
+    pub fn row(&self, e: usize) -> Option<usize> {
+        match self.slot[e] {
+            NONE => None,
+            r => Some(r as usize),
+        }
+    }
+
     /// The annotation of edge `e`, as [`Annotation::class_of`].
     #[inline]
     pub fn class_of(&self, e: usize) -> &'a [u64] {

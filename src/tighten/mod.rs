@@ -167,7 +167,7 @@ impl Ord for Queued {
 struct Projection {
     /// Words per projected vector.
     words: usize,
-    /// Per edge of the annotation: its projection.
+    /// Per non-zero annotation row (see [`Annotation::row`]): its projection.
     edge: Array<u64>,
 }
 
@@ -187,10 +187,15 @@ impl Projection {
         debug_assert_eq!(functionals.len(), n - g);
         let words = functionals.len().div_ceil(64).max(1);
         let fs: Vec<&[u64]> = functionals.iter().map(|f| f.words()).collect();
-        let mut edge: Array<u64> = store.zeroed(ann.edge_count() * words);
-        edge.par_chunks_mut(words).enumerate().for_each(|(e, out)| {
-            let a = ann.class_of(e);
-            if a.iter().any(|&w| w != 0) {
+        let mut edge: Array<u64> = store.zeroed(ann.nonzero_rows() * words);
+        // Row r of the annotation is the r-th edge with a non-zero annotation, by edge id.
+        let rows: Vec<usize> = (0..ann.edge_count())
+            .filter(|&e| ann.row(e).is_some())
+            .collect();
+        edge.par_chunks_mut(words)
+            .zip(rows.par_iter())
+            .for_each(|(out, &e)| {
+                let a = ann.class_of(e);
                 for (k, f) in fs.iter().enumerate() {
                     let parity = a
                         .iter()
@@ -200,8 +205,7 @@ impl Projection {
                         & 1;
                     out[k / 64] |= (parity as u64) << (k % 64);
                 }
-            }
-        });
+            });
         Projection { words, edge }
     }
 }
@@ -334,8 +338,17 @@ impl Scratch {
                 for (k, &x) in a.iter().enumerate() {
                     class.push(class[pi * w + k] ^ x);
                 }
-                for k in 0..pw {
-                    pclass.push(pclass[pi * pw + k] ^ pedge[e * pw + k]);
+                match ann.row(e) {
+                    Some(r) => {
+                        for k in 0..pw {
+                            pclass.push(pclass[pi * pw + k] ^ pedge[r * pw + k]);
+                        }
+                    }
+                    None => {
+                        for k in 0..pw {
+                            pclass.push(pclass[pi * pw + k]);
+                        }
+                    }
                 }
             }
             for h in starts[xi]..starts[xi + 1] {
@@ -404,7 +417,8 @@ fn candidates(
             let e = gedge[h as usize] as usize;
             let sv = slot[vi] as usize;
             // In the span iff the projection vanishes.
-            if (0..pw).any(|k| t.proj[su * pw + k] ^ t.proj[sv * pw + k] ^ pedge[e * pw + k] != 0) {
+            let pe = |k: usize| ann.row(e).map_or(0, |r| pedge[r * pw + k]);
+            if (0..pw).any(|k| t.proj[su * pw + k] ^ t.proj[sv * pw + k] ^ pe(k) != 0) {
                 continue;
             }
             // Most edges close null loops: test for zero before allocating the class.
