@@ -13,7 +13,7 @@ pub type VertexId = u32;
 
 /// A triangle mesh: positions and triangles, as read from a file.
 ///
-/// Both arrays come from one [`Store`](crate::storage::Store) (the reader's), so that a
+/// Both arrays come from one [`Store`] (the reader's), so that a
 /// bounded run keeps them in spill files; `Vec`s convert with `.into()`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Mesh {

@@ -4,7 +4,7 @@
 //! heap: the readers decode straight from a read-only memory map ([`Bytes`]). Every array
 //! that grows with the mesh is an [`Array`] from a [`Store`], which keeps it on the heap while
 //! the memory budget allows and otherwise in a mapped spill file of fixed-width records
-//! ([`array`]). [`budget`] parses sizes and picks the default budget.
+//! ([`mod@array`]). [`budget`] parses sizes and picks the default budget.
 
 pub mod array;
 pub mod budget;
