@@ -293,7 +293,25 @@ impl Scratch {
         root: u32,
         radius: f64,
     ) {
+        self.grow_until(s, gr, ann, proj, root, radius, None);
+    }
+
+    /// [`Scratch::grow`], or with `until = Some([u, v])` only until `u` and `v` are both
+    /// settled and without the classes: a settled vertex's tree path is final, so the paths
+    /// to `u` and `v` are those of the full tree (this rebuilds a chosen candidate's walk).
+    #[allow(clippy::too_many_arguments)]
+    fn grow_until(
+        &mut self,
+        s: &Surface,
+        gr: &Graph,
+        ann: &Annotation,
+        proj: &Projection,
+        root: u32,
+        radius: f64,
+        until: Option<[u32; 2]>,
+    ) {
         self.reset();
+        let mut waiting = until.map_or(0, |[u, v]| 1 + (u != v) as usize);
         let (w, pw) = (ann.words(), proj.words);
         // Plain slices for the hot loop: an `Array` dereference checks its backing, and
         // the compiler cannot hoist that check out of a loop that writes through `self`.
@@ -327,8 +345,18 @@ impl Scratch {
             }
             slot[xi] = settled.len() as u32;
             settled.push(x);
+            if let Some([u, v]) = until {
+                if x == u || x == v {
+                    waiting -= 1;
+                    if waiting == 0 {
+                        break;
+                    }
+                }
+            }
             let p = parent[xi];
-            if p == u32::MAX {
+            if until.is_some() {
+                // No classes needed.
+            } else if p == u32::MAX {
                 class.resize(class.len() + w, 0);
                 pclass.resize(pclass.len() + pw, 0);
             } else {
@@ -457,7 +485,7 @@ fn materialize(
     limit: f64,
 ) -> Vec<u32> {
     let (root, u, v) = key;
-    t.grow(s, gr, ann, proj, root, limit / 2.0);
+    t.grow_until(s, gr, ann, proj, root, limit / 2.0, Some([u, v]));
     let mut w = t.path_to_root(u);
     w.reverse(); // root .. u
     let back = t.path_to_root(v); // v .. root
@@ -549,7 +577,6 @@ pub fn tighten_observed(
     let mut rounds = 0;
     let proj = Projection::new(s.store(), ann, &span, g);
     let n = s.vertex_count();
-    let mut scratch = Scratch::new(s);
     let gr = Graph::new(s, ann);
     // A root's candidates change from round to round only through the limit, so the best
     // candidate of each class found so far is pooled, and a root is grown again only when
@@ -618,28 +645,31 @@ pub fn tighten_observed(
         all.extend(pool.values().filter(|c| c.length < longest).cloned());
         all.sort_by(|a, b| a.cmp(b));
         let mut chosen = Echelon::default();
-        let mut next: Vec<(Candidate, Walks)> = Vec::new();
+        let mut picked: Vec<Candidate> = Vec::new();
         for c in all {
-            if next.len() == g {
+            if picked.len() == g {
                 break;
             }
             if chosen.insert(&c.class) {
-                let walks = if c.key.0 == u32::MAX {
-                    current[c.key.1 as usize].clone()
-                } else {
-                    vec![materialize(
-                        s,
-                        &gr,
-                        ann,
-                        &proj,
-                        &mut scratch,
-                        c.key,
-                        c.length * 2.0,
-                    )]
-                };
-                next.push((c, walks));
+                picked.push(c);
             }
         }
+        // The walks of the new candidates, one tree each, in parallel.
+        let walks: Vec<Walks> = picked
+            .par_iter()
+            .map_init(
+                || None,
+                |t: &mut Option<Scratch>, c| {
+                    if c.key.0 == u32::MAX {
+                        current[c.key.1 as usize].clone()
+                    } else {
+                        let t = t.get_or_insert_with(|| Scratch::new(s));
+                        vec![materialize(s, &gr, ann, &proj, t, c.key, c.length * 2.0)]
+                    }
+                },
+            )
+            .collect();
+        let next: Vec<(Candidate, Walks)> = picked.into_iter().zip(walks).collect();
         let new_total: f64 = next.iter().map(|(_, w)| walks_length(s, w)).sum();
         let improved = next.len() == g && new_total < total * (1.0 - options.tolerance);
         if improved {
