@@ -247,10 +247,11 @@ struct Scratch {
     parent_edge: Array<u32>,
     /// Position of each settled vertex in `settled` (`u32::MAX`: not settled).
     slot: Array<u32>,
-    /// Full class of the tree path to each settled vertex, by slot.
-    class: Vec<u64>,
+    /// Full class of the tree path to each settled vertex, by slot (a store array: a ball
+    /// of millions of vertices on a huge mesh spills rather than exhausting the budget).
+    class: Array<u64>,
     /// Projected class of the tree path to each settled vertex, by slot.
-    proj: Vec<u64>,
+    proj: Array<u64>,
     touched: Vec<u32>,
     settled: Vec<u32>,
 }
@@ -263,8 +264,8 @@ impl Scratch {
             parent: store.filled(n, u32::MAX),
             parent_edge: store.zeroed(n),
             slot: store.filled(n, u32::MAX),
-            class: Vec::new(),
-            proj: Vec::new(),
+            class: store.with_capacity(0),
+            proj: store.with_capacity(0),
             touched: Vec::new(),
             settled: Vec::new(),
         }
@@ -357,24 +358,31 @@ impl Scratch {
             if until.is_some() {
                 // No classes needed.
             } else if p == u32::MAX {
-                class.resize(class.len() + w, 0);
-                pclass.resize(pclass.len() + pw, 0);
+                for _ in 0..w {
+                    class.push(0);
+                }
+                for _ in 0..pw {
+                    pclass.push(0);
+                }
             } else {
                 let e = parent_edge[xi] as usize;
                 let pi = slot[p as usize] as usize;
                 let a = ann.class_of(e);
                 for (k, &x) in a.iter().enumerate() {
-                    class.push(class[pi * w + k] ^ x);
+                    let y = class[pi * w + k] ^ x;
+                    class.push(y);
                 }
                 match ann.row(e) {
                     Some(r) => {
                         for k in 0..pw {
-                            pclass.push(pclass[pi * pw + k] ^ pedge[r * pw + k]);
+                            let y = pclass[pi * pw + k] ^ pedge[r * pw + k];
+                            pclass.push(y);
                         }
                     }
                     None => {
                         for k in 0..pw {
-                            pclass.push(pclass[pi * pw + k]);
+                            let y = pclass[pi * pw + k];
+                            pclass.push(y);
                         }
                     }
                 }
