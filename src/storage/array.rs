@@ -204,13 +204,7 @@ impl Store {
 
     /// `n` zeroed records.
     pub fn zeroed<T: Pod>(&self, n: usize) -> Array<T> {
-        let mut a = Array {
-            data: Data::Heap(Vec::new()),
-            len: 0,
-            charged: 0,
-            store: self.clone(),
-        };
-        a.reserve_exact(n);
+        let mut a = self.with_capacity(n);
         match &mut a.data {
             Data::Heap(v) => v.resize(n, T::zeroed()),
             // A new file reads as zeros.

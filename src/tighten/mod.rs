@@ -284,21 +284,9 @@ impl Scratch {
     }
 
     /// Grows the shortest-path tree from `root` up to `radius` (ties by vertex id, and of
-    /// equal paths by the smaller parent, so the tree depends on the input alone).
-    fn grow(
-        &mut self,
-        s: &Surface,
-        gr: &Graph,
-        ann: &Annotation,
-        proj: &Projection,
-        root: u32,
-        radius: f64,
-    ) {
-        self.grow_until(s, gr, ann, proj, root, radius, None);
-    }
-
-    /// [`Scratch::grow`], or with `until = Some([u, v])` only until `u` and `v` are both
-    /// settled and without the classes: a settled vertex's tree path is final, so the paths
+    /// equal paths by the smaller parent, so the tree depends on the input alone), with the
+    /// class of every tree path; or, with `until = Some([u, v])`, only until `u` and `v` are
+    /// both settled and without the classes: a settled vertex's tree path is final, so the paths
     /// to `u` and `v` are those of the full tree (this rebuilds a chosen candidate's walk).
     #[allow(clippy::too_many_arguments)]
     fn grow_until(
@@ -429,7 +417,7 @@ fn candidates(
     root: u32,
     limit: f64,
 ) -> Vec<Candidate> {
-    t.grow(s, gr, ann, proj, root, limit / 2.0);
+    t.grow_until(s, gr, ann, proj, root, limit / 2.0, None);
     let (w, pw) = (ann.words(), proj.words);
     let ann = ann.view();
     let (link, starts, glen, gedge): (&[u32], &[u32], &[f64], &[u32]) =
