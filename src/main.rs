@@ -25,11 +25,15 @@ enum Command {
     /// Validate a mesh and report its topology: components, boundary, manifoldness,
     /// orientation, genus.
     Info {
-        /// The mesh (PLY or OFF); `-` reads standard input.
+        /// The mesh (PLY, OFF, OBJ or STL, optionally gzip-compressed); `-` reads standard
+        /// input.
         file: PathBuf,
         /// Print the report as JSON on stdout.
         #[arg(long)]
         json: bool,
+        /// The mesh's format, when neither its first bytes nor its name tell.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<cli::InputFormat>,
     },
     /// Compute g handle and g tunnel loops of every closed component (the paper's Steps 1
     /// to 6: Reeb graph, lifted and dual loops, linking numbers, tightening) and write them
@@ -52,7 +56,8 @@ enum Command {
         after_help = "Exit codes: 0 passed, 3 verification failed, 2 bad input, 1 internal failure."
     )]
     Verify {
-        /// The mesh (PLY or OFF); `-` reads standard input.
+        /// The mesh (PLY, OFF, OBJ or STL, optionally gzip-compressed); `-` reads standard
+        /// input.
         mesh: PathBuf,
         /// The loops file (JSON, `hantun-loops/1`); `-` reads standard input.
         loops: PathBuf,
@@ -72,7 +77,7 @@ fn main() -> ExitCode {
         }
     };
     let result = match args.command {
-        Command::Info { file, json } => cli::info(&file, json),
+        Command::Info { file, json, format } => cli::info(&file, json, format),
         Command::Loops(args) => cli::loops(args),
         Command::Verify { mesh, loops, json } => {
             cli::verify::run(&mesh, &loops, json).and_then(|passed| {

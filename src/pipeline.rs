@@ -13,11 +13,12 @@ use crate::annotation::Annotation;
 use crate::error::{Error, Result};
 use crate::loops::{self, classify, walk};
 use crate::mesh::Mesh;
-use crate::output::{ComponentReport, InputSummary, Loop, LoopsFile, FORMAT};
+use crate::output::{ComponentReport, HoleReport, InputSummary, Loop, LoopsFile, FORMAT};
 use crate::progress::{Observer, Phase, Silent};
 use crate::reeb::{self, sweep};
 use crate::storage::Array;
 use crate::tighten::{self, TightenOptions};
+use crate::topology::holes::{self, Hole, HolePolicy, Seals};
 use crate::topology::{self, surface::Surface};
 
 /// Options of the loop computation.
@@ -27,6 +28,8 @@ pub struct LoopOptions {
     pub direction: Option<[f64; 3]>,
     /// Tighten the loops (Step 6); `None` writes Step 5's loops.
     pub tighten: Option<TightenOptions>,
+    /// What to do with a surface that has boundary (holes).
+    pub holes: HolePolicy,
 }
 
 impl Default for LoopOptions {
@@ -34,6 +37,7 @@ impl Default for LoopOptions {
         LoopOptions {
             direction: None,
             tighten: Some(TightenOptions::default()),
+            holes: HolePolicy::Seal,
         }
     }
 }
@@ -111,9 +115,31 @@ pub fn find_loops_observed(
         ));
     }
     // Validate and extract every component first, so that the first bad one is reported
-    // before any work is done.
-    let surfaces: Vec<Surface> = Surface::extract_all_ordered(mesh, &labels, path, dir)?;
-    drop(labels);
+    // before any work is done. A closed mesh passes at once; only a failure pays for the
+    // search for holes.
+    let mut sealed: Option<(Mesh, Seals, Vec<Hole>)> = None;
+    let surfaces: Vec<Surface> = match Surface::extract_all_ordered(mesh, &labels, path, dir) {
+        Ok(s) => s,
+        Err(e) if options.holes == HolePolicy::Error => return Err(with_counts(e, mesh)),
+        Err(e) => {
+            let found = holes::boundary_loops(mesh, path)?;
+            if found.is_empty() {
+                return Err(with_counts(e, mesh));
+            }
+            let (m, seals) = holes::seal(mesh, &found);
+            let sealed_labels = topology::components(&m);
+            let mut s = Surface::extract_all_ordered(&m, &sealed_labels, path, dir)
+                .map_err(|e| with_counts(e, mesh))?;
+            for x in &mut s {
+                x.seals = Some(seals);
+            }
+            if let Some(w) = unwelded_rims(mesh, &found) {
+                warnings.push(w);
+            }
+            sealed = Some((m, seals, found));
+            s
+        }
+    };
     observer.advance(mesh.triangles.len() as u64);
     // One component reports its own phases; several, run in parallel, report as a whole.
     let results: Vec<ComponentLoops> = if surfaces.len() == 1 {
@@ -150,8 +176,21 @@ pub fn find_loops_observed(
         handles: Vec::new(),
         tunnels: Vec::new(),
         warnings,
+        holes: Vec::new(),
         stats: None,
     };
+    if let Some((_, _, found)) = &sealed {
+        file.holes = found
+            .iter()
+            .map(|h| HoleReport {
+                component: labels.of_vertex[h.rim[0] as usize],
+                boundary_edges: h.rim.len() as u64,
+                length: walk::length(&mesh.positions, &h.rim),
+                sealed: true,
+            })
+            .collect();
+    }
+    drop(labels);
     for r in results {
         if r.report.reoriented_faces > 0 {
             file.warnings.push(format!(
@@ -159,23 +198,41 @@ pub fn find_loops_observed(
                 r.report.component, r.report.reoriented_faces
             ));
         }
-        let to_loop = |walks: &Vec<Vec<u32>>| -> Loop {
-            let length = walks
+        let mut rerouted = 0usize;
+        let mut to_loop = |walks: &Vec<Vec<u32>>| -> Loop {
+            let mut length = walks
                 .iter()
                 .map(|w| walk::length(&r.surface.positions, w))
                 .sum();
+            let mut cycles: Vec<Vec<u32>> = walks
+                .iter()
+                .map(|w| w.iter().map(|&v| r.surface.global[v as usize]).collect())
+                .collect();
+            if let Some((m, seals, found)) = &sealed {
+                let mut changed = false;
+                for c in &mut cycles {
+                    changed |= holes::reroute(c, seals, found, &m.positions);
+                }
+                if changed {
+                    rerouted += 1;
+                    length = cycles.iter().map(|c| walk::length(&m.positions, c)).sum();
+                }
+            }
             Loop {
                 component: r.report.component,
-                simple: walks.len() == 1 && walk::is_simple(&walks[0]),
-                cycles: walks
-                    .iter()
-                    .map(|w| w.iter().map(|&v| r.surface.global[v as usize]).collect())
-                    .collect(),
+                simple: cycles.len() == 1 && walk::is_simple(&cycles[0]),
+                cycles,
                 length,
             }
         };
-        file.handles.extend(r.handles.iter().map(to_loop));
-        file.tunnels.extend(r.tunnels.iter().map(to_loop));
+        file.handles.extend(r.handles.iter().map(&mut to_loop));
+        file.tunnels.extend(r.tunnels.iter().map(&mut to_loop));
+        if rerouted > 0 {
+            file.warnings.push(format!(
+                "component {}: {rerouted} loops crossed a sealed hole and were rerouted along its rim",
+                r.report.component
+            ));
+        }
         file.components.push(r.report);
     }
     Ok(file)
@@ -275,4 +332,57 @@ fn component_loops(
         tunnels,
         surface,
     })
+}
+
+/// Adds the mesh's defect counts to a validation error, so that a user sees at once how
+/// far the mesh is from a closed surface, not only the first offending element.
+fn with_counts(e: Error, mesh: &Mesh) -> Error {
+    let Error::Input(mut inner) = e else {
+        return e;
+    };
+    let info = topology::analyze(mesh);
+    let mut counts = Vec::new();
+    let mut count = |n: u64, one: &str, many: &str| {
+        if n > 0 {
+            counts.push(format!("{n} {}", if n == 1 { one } else { many }));
+        }
+    };
+    let edge = ("non-manifold edge", "non-manifold edges");
+    count(info.non_manifold_edges, edge.0, edge.1);
+    let vertex = ("non-manifold vertex", "non-manifold vertices");
+    count(info.non_manifold_vertices, vertex.0, vertex.1);
+    count(info.boundary_loops, "boundary loop", "boundary loops");
+    let inconsistent = (
+        "inconsistently oriented edge",
+        "inconsistently oriented edges",
+    );
+    count(info.inconsistent_edges, inconsistent.0, inconsistent.1);
+    count(info.duplicate_faces, "duplicate face", "duplicate faces");
+    count(info.degenerate_faces, "degenerate face", "degenerate faces");
+    if info.components > 1 {
+        count(info.components, "component", "components");
+    }
+    if !counts.is_empty() {
+        inner.reason = format!("{}; the mesh has {}", inner.reason, counts.join(", "));
+    }
+    if let Some((a, b)) = topology::duplicate_position(mesh) {
+        inner.reason = format!(
+            "{}; vertices {a} and {b} have the same position (--weld merges vertices at identical positions)",
+            inner.reason
+        );
+    }
+    Error::Input(inner)
+}
+
+/// A warning when a hole's rim has a vertex at the same position as another vertex: the
+/// "holes" may be seams of a mesh whose vertices were not merged.
+fn unwelded_rims(mesh: &Mesh, found: &[Hole]) -> Option<String> {
+    let on_rim: std::collections::HashSet<u32> =
+        found.iter().flat_map(|h| h.rim.iter().copied()).collect();
+    let (b, a) = topology::duplicate_positions(mesh)
+        .into_iter()
+        .find(|(d, o)| on_rim.contains(d) || on_rim.contains(o))?;
+    Some(format!(
+            "the holes' rims have vertices at identical positions (e.g. vertices {a} and {b}): the holes may be seams of an unwelded mesh; --weld merges them"
+    ))
 }

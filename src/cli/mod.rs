@@ -7,6 +7,7 @@ use std::io::{self, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use hantun::input::Format;
 use hantun::progress::{Observer, Phase};
 use hantun::storage::Store;
 use hantun::topology::{self, MeshInfo};
@@ -39,9 +40,9 @@ pub(crate) fn stdout_failure(e: io::Error) -> Failure {
     }
 }
 
-/// `hantun info FILE [--json]`.
-pub fn info(file: &Path, json: bool) -> Result<(), Failure> {
-    let mesh = input::read_mesh(file)?;
+/// `hantun info FILE [--json] [--format F]`.
+pub fn info(file: &Path, json: bool, format: Option<InputFormat>) -> Result<(), Failure> {
+    let (mesh, _) = input::read(file, format.map(Format::from), &Store::in_memory())?;
     let info = topology::analyze(&mesh);
     let mut out = io::stdout().lock();
     let text = if json {
@@ -161,8 +162,12 @@ pub fn parse_direction(s: &str) -> Result<[f64; 3], String> {
 /// Options of `hantun loops`.
 #[derive(clap::Args)]
 pub struct LoopsArgs {
-    /// The mesh (PLY or OFF); `-` reads standard input.
+    /// The mesh (PLY, OFF, OBJ or STL, optionally gzip-compressed); `-` reads standard
+    /// input.
     pub mesh: PathBuf,
+    /// The mesh's format, when neither its first bytes nor its name tell (standard input).
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub format: Option<InputFormat>,
     /// The loops file to write (JSON); `-` writes to standard output.
     #[arg(short = 'o', long = "output", value_name = "LOOPS.json")]
     pub output: PathBuf,
@@ -195,10 +200,52 @@ pub struct LoopsArgs {
     /// on error and on Ctrl-C). Spill files have no name: nothing is left in it.
     #[arg(long, value_name = "DIR")]
     pub work_dir: Option<PathBuf>,
+    /// What to do with holes (boundary loops): `seal` closes each with a cone over its
+    /// centroid, as the paper does (loops then avoid the seals, and each hole is reported
+    /// in the JSON); `error` refuses a mesh with boundary.
+    #[arg(long, value_enum, value_name = "MODE", default_value_t = Holes::Seal)]
+    pub holes: Holes,
+    /// Merge vertices at identical positions before anything else (reported as a warning);
+    /// the vertex list keeps its ids.
+    #[arg(long)]
+    pub weld: bool,
     /// Print time and memory per phase on stderr and add them to the JSON (`"stats"`;
     /// the file is then no longer byte-identical from run to run).
     #[arg(long)]
     pub stats: bool,
+}
+
+/// `--format`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum InputFormat {
+    /// Stanford PLY (ASCII or binary).
+    Ply,
+    /// OFF.
+    Off,
+    /// Wavefront OBJ.
+    Obj,
+    /// STL (binary or ASCII).
+    Stl,
+}
+
+impl From<InputFormat> for Format {
+    fn from(f: InputFormat) -> Format {
+        match f {
+            InputFormat::Ply => Format::Ply,
+            InputFormat::Off => Format::Off,
+            InputFormat::Obj => Format::Obj,
+            InputFormat::Stl => Format::Stl,
+        }
+    }
+}
+
+/// `--holes`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Holes {
+    /// Seal each hole with a cone over its centroid.
+    Seal,
+    /// Refuse a mesh with boundary.
+    Error,
 }
 
 /// On Ctrl-C (or SIGTERM), removes the temporary work directory and exits with 130; the
@@ -277,8 +324,17 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     let bars = !args.quiet && io::stderr().is_terminal();
     let monitor = monitor::Monitor::new(bars, args.stats);
     monitor.begin(Phase::Read, 0);
-    let mesh = input::read_mesh_in(&args.mesh, &store)?;
+    let (mut mesh, read) = input::read(&args.mesh, args.format.map(Format::from), &store)?;
+    let welded = if args.weld {
+        topology::weld(&mut mesh)
+    } else {
+        0
+    };
     let options = hantun::pipeline::LoopOptions {
+        holes: match args.holes {
+            Holes::Seal => hantun::topology::holes::HolePolicy::Seal,
+            Holes::Error => hantun::topology::holes::HolePolicy::Error,
+        },
         direction: args.direction,
         tighten: (!args.no_tighten).then(|| hantun::tighten::TightenOptions {
             max_rounds: args.max_rounds,
@@ -286,6 +342,15 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         }),
     };
     let mut result = hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)?;
+    if welded > 0 {
+        result.warnings.insert(
+            0,
+            format!("--weld merged {welded} vertices at the positions of earlier vertices"),
+        );
+    }
+    for (i, note) in read.notes.into_iter().enumerate() {
+        result.warnings.insert(i, note);
+    }
     monitor.begin(Phase::Write, 0);
     // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
     if let Some(obj) = &args.obj {
@@ -336,7 +401,7 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
                     .iter()
                     .filter(|l| l.component == c.component)
                     .collect();
-                (mine.len(), mine.iter().map(|l| l.length).sum())
+                (mine.len(), mine.iter().map(|l| l.length).sum::<f64>() + 0.0)
             };
             let (nh, lh) = total(&result.handles);
             let (nt, lt) = total(&result.tunnels);

@@ -1,12 +1,19 @@
 //! Mesh input: the first stage of the pipeline.
 //!
 //! Files are memory-mapped and decoded in place (see [`crate::storage::mmap`]); `-` reads
-//! standard input into memory. The format is recognised by the file's first bytes (`ply`,
-//! `OFF`), not by its name, so that a mislabelled file still reads.
+//! standard input into memory. Formats: PLY (ASCII and binary), OFF, OBJ and STL (binary and
+//! ASCII), each also gzip-compressed (by the `.gz` suffix or the gzip magic bytes). The
+//! format is recognised by the file's first bytes where it has a signature (`ply`, `OFF`,
+//! `solid ... facet`), then by the file name's extension, then by the layout (a binary STL's
+//! size, OBJ's line keywords), so that a mislabelled file still reads; [`Format`] can also
+//! be given (`--format`, needed for standard input without a signature).
 
+pub mod obj;
 pub mod off;
 pub mod ply;
+pub mod stl;
 
+use std::io::Read as _;
 use std::path::Path;
 
 use crate::error::{Element, Error, Position, Result};
@@ -21,11 +28,26 @@ pub enum Format {
     Ply,
     /// Object File Format (ASCII), the original ReebHanTun program's input.
     Off,
+    /// Wavefront OBJ (`v` and `f` lines).
+    Obj,
+    /// STL, binary or ASCII: a triangle soup, welded by exact position.
+    Stl,
 }
 
 impl Format {
-    /// Recognises the format from the first bytes of the data (`ply` or `OFF`); the file
-    /// name is not trusted, since pipelines often mislabel files.
+    /// The format's usual name (`ply`, `off`, `obj`, `stl`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Ply => "ply",
+            Format::Off => "off",
+            Format::Obj => "obj",
+            Format::Stl => "stl",
+        }
+    }
+
+    /// Recognises the format from a signature in the first bytes (`ply`, `OFF`, an ASCII
+    /// STL's `solid` and `facet`); the file name is not trusted, since pipelines often
+    /// mislabel files.
     pub fn detect(bytes: &[u8]) -> Option<Format> {
         let head = &bytes[..bytes.len().min(64)];
         let text = String::from_utf8_lossy(head);
@@ -34,10 +56,182 @@ impl Format {
             Some(Format::Ply)
         } else if first.ends_with("OFF") {
             Some(Format::Off)
+        } else if stl::is_ascii(bytes) {
+            Some(Format::Stl)
         } else {
             None
         }
     }
+
+    /// The format a file name's extension names (`.ply`, `.off`, `.obj`, `.stl`, any case,
+    /// after a `.gz` suffix is taken off).
+    pub fn from_extension(path: &Path) -> Option<Format> {
+        let name = path.file_name()?.to_string_lossy().to_ascii_lowercase();
+        let name = name.strip_suffix(".gz").unwrap_or(&name);
+        let ext = name.rsplit_once('.')?.1;
+        match ext {
+            "ply" => Some(Format::Ply),
+            "off" => Some(Format::Off),
+            "obj" => Some(Format::Obj),
+            "stl" => Some(Format::Stl),
+            _ => None,
+        }
+    }
+
+    /// The format by layout when there is neither a signature nor a known extension: a file
+    /// whose size matches a binary STL's triangle count, or text whose first keyword is one
+    /// of OBJ's.
+    fn guess(bytes: &[u8]) -> Option<Format> {
+        if stl::is_binary(bytes) {
+            return Some(Format::Stl);
+        }
+        let head = &bytes[..bytes.len().min(4096)];
+        let first = head
+            .split(|&b| b == b'\n')
+            .map(|l| l.split(|&b| b == b'#').next().unwrap_or(&[]))
+            .find_map(|l| l.split(|b| b.is_ascii_whitespace()).find(|t| !t.is_empty()))?;
+        const OBJ: [&[u8]; 9] = [
+            b"v", b"vn", b"vt", b"f", b"o", b"g", b"s", b"mtllib", b"usemtl",
+        ];
+        OBJ.contains(&first).then_some(Format::Obj)
+    }
+}
+
+/// What a read found out about its input besides the mesh.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ReadReport {
+    /// The format the data was read as.
+    pub format: Format,
+    /// Whether the data was gzip-compressed.
+    pub compressed: bool,
+    /// Things the user should know (STL corners welded into vertices).
+    pub notes: Vec<String>,
+}
+
+/// Reads the mesh in `path` (`-` for standard input) as [`read_mesh_in`] does, in the given
+/// format or the one the data shows, and says what it found.
+///
+/// # Errors
+/// As [`read_mesh`].
+pub fn read(path: &Path, format: Option<Format>, store: &Store) -> Result<(Mesh, ReadReport)> {
+    let bytes = if path.as_os_str() == "-" {
+        Bytes::stdin()?
+    } else {
+        Bytes::open(path)?
+    };
+    read_bytes_report(&bytes, path, format, store)
+}
+
+/// Decodes `bytes`, decompressing them first when they are gzip data (the magic bytes, or a
+/// `.gz` name).
+fn read_bytes_report(
+    bytes: &[u8],
+    path: &Path,
+    format: Option<Format>,
+    store: &Store,
+) -> Result<(Mesh, ReadReport)> {
+    let gz_name = path.to_string_lossy().to_ascii_lowercase().ends_with(".gz");
+    if gz_name || bytes.starts_with(&[0x1f, 0x8b]) {
+        let plain = gunzip(bytes, path, store)?;
+        let (mesh, mut report) = decode(&plain, path, format, store)?;
+        report.compressed = true;
+        return Ok((mesh, report));
+    }
+    decode(bytes, path, format, store)
+}
+
+/// Decompresses gzip data: into a spill file of the store's work directory in a bounded run
+/// (so the decompressed mesh is page cache, not heap), else into memory.
+fn gunzip(bytes: &[u8], path: &Path, store: &Store) -> Result<Bytes> {
+    let bad = |e: std::io::Error| {
+        Error::input(
+            path,
+            Element::named("file"),
+            Position::Unknown,
+            format!("not valid gzip data: {e}"),
+        )
+    };
+    let mut decoder = flate2::read::MultiGzDecoder::new(bytes);
+    if let Some(dir) = store.work_dir() {
+        let write_err = |source| Error::Write {
+            path: dir.to_path_buf(),
+            source,
+        };
+        let mut file = tempfile::tempfile_in(dir).map_err(write_err)?;
+        std::io::copy(&mut decoder, &mut file).map_err(|e| match e.kind() {
+            std::io::ErrorKind::InvalidInput | std::io::ErrorKind::InvalidData => bad(e),
+            std::io::ErrorKind::UnexpectedEof => bad(e),
+            _ => write_err(e),
+        })?;
+        return Bytes::of_file(file).map_err(write_err);
+    }
+    let mut plain = Vec::new();
+    decoder.read_to_end(&mut plain).map_err(bad)?;
+    Ok(Bytes::Owned(plain))
+}
+
+fn decode(
+    bytes: &[u8],
+    path: &Path,
+    format: Option<Format>,
+    store: &Store,
+) -> Result<(Mesh, ReadReport)> {
+    if bytes.is_empty() {
+        return Err(Error::input(
+            path,
+            Element::named("file"),
+            Position::Byte(0),
+            "the file is empty",
+        ));
+    }
+    let named = Format::from_extension(path);
+    if format.is_none() && Format::detect(bytes).is_none() {
+        // PLY and OFF always start with their signature: a file named so without it is
+        // something else, and saying so beats a parser's complaint about its bytes.
+        if let Some(f @ (Format::Ply | Format::Off)) = named {
+            return Err(Error::input(
+                path,
+                Element::named("file"),
+                Position::Byte(0),
+                format!(
+                    "not a {} file: it does not start with `{}`",
+                    f.name().to_uppercase(),
+                    if f == Format::Ply { "ply" } else { "OFF" }
+                ),
+            ));
+        }
+    }
+    let format = format
+        .or_else(|| Format::detect(bytes))
+        .or(named)
+        .or_else(|| Format::guess(bytes))
+        .ok_or_else(|| {
+            Error::input(
+                path,
+                Element::named("file"),
+                Position::Byte(0),
+                "not a PLY, OFF, OBJ or STL file (no signature, no known extension; --format names the format)",
+            )
+        })?;
+    let mut report = ReadReport {
+        format,
+        compressed: false,
+        notes: Vec::new(),
+    };
+    let mesh = match format {
+        Format::Ply => ply::parse(bytes, path, store)?,
+        Format::Off => off::parse(bytes, path, store)?,
+        Format::Obj => obj::parse(bytes, path, store)?,
+        Format::Stl => {
+            let (mesh, w) = stl::parse(bytes, path, store)?;
+            report.notes.push(format!(
+                "STL: {} triangle corners were welded into {} vertices by exact position",
+                w.corners, w.vertices
+            ));
+            mesh
+        }
+    };
+    Ok((mesh, report))
 }
 
 /// Reads the mesh in `path` (`-` for standard input), in the format its content shows.
@@ -55,16 +249,12 @@ pub fn read_mesh(path: &Path) -> Result<Mesh> {
 
 /// [`read_mesh`] with the mesh's arrays from `store` (spill files in a bounded run).
 pub fn read_mesh_in(path: &Path, store: &Store) -> Result<Mesh> {
-    let bytes = if path.as_os_str() == "-" {
-        Bytes::stdin()?
-    } else {
-        Bytes::open(path)?
-    };
-    read_bytes_in(&bytes, path, None, store)
+    read(path, None, store).map(|(mesh, _)| mesh)
 }
 
-/// Decodes a mesh from bytes; `path` names the data in error messages, and `format`
-/// overrides detection.
+/// Decodes a mesh from bytes; `path` names the data in error messages (and its extension
+/// helps recognise the format), and `format` overrides detection. Gzip data is
+/// decompressed first.
 pub fn read_bytes(bytes: &[u8], path: &Path, format: Option<Format>) -> Result<Mesh> {
     read_bytes_in(bytes, path, format, &Store::in_memory())
 }
@@ -76,22 +266,5 @@ pub fn read_bytes_in(
     format: Option<Format>,
     store: &Store,
 ) -> Result<Mesh> {
-    if bytes.is_empty() {
-        return Err(Error::input(
-            path,
-            Element::named("file"),
-            Position::Byte(0),
-            "the file is empty",
-        ));
-    }
-    match format.or_else(|| Format::detect(bytes)) {
-        Some(Format::Ply) => ply::parse(bytes, path, store),
-        Some(Format::Off) => off::parse(bytes, path, store),
-        None => Err(Error::input(
-            path,
-            Element::named("file"),
-            Position::Byte(0),
-            "not a PLY or OFF file (the first line is neither `ply` nor `OFF`)",
-        )),
-    }
+    read_bytes_report(bytes, path, format, store).map(|(mesh, _)| mesh)
 }

@@ -64,6 +64,49 @@ where
     ok.into_inner().then_some(out)
 }
 
+/// ply-rs's parse errors span several lines (`Line 4: Couldn't parse line.`, the line's
+/// text, the grammar's expectations); a pipeline's log wants one line that says what was
+/// read and where. The position (line) is reported separately.
+fn one_line_reason(raw: &str) -> String {
+    let first = raw.lines().next().unwrap_or(raw);
+    let first = match first.split_once(": ") {
+        Some((head, rest)) if head.starts_with("Line ") => rest,
+        _ => first,
+    };
+    let text = raw
+        .split("String: '")
+        .nth(1)
+        .and_then(|t| t.split('\'').next())
+        .map(|t| t.trim_end_matches(['\r', '\n']));
+    let column = raw
+        .rsplit("column: ")
+        .next()
+        .filter(|_| raw.contains("column: "))
+        .and_then(|t| t.split(|c: char| !c.is_ascii_digit()).next())
+        .map(str::to_string)
+        .or_else(|| {
+            raw.rsplit("error at ")
+                .next()
+                .filter(|_| raw.contains("error at "))
+                .and_then(|t| t.split(':').nth(1))
+                .map(str::to_string)
+        });
+    match text {
+        Some(t) if t.trim_start().starts_with("property") => format!(
+            "unsupported or malformed property declaration `{t}` (types: char, uchar, short, ushort, int, uint, float, double, or int8 to float64)"
+        ),
+        Some(t) if first.contains("element line") => {
+            let at = column.map_or(String::new(), |c| format!(" at column {c}"));
+            format!("cannot read the record `{t}`: not a number{at} (values must be finite numbers of the declared types)")
+        }
+        Some(t) => {
+            let at = column.map_or(String::new(), |c| format!(" at column {c}"));
+            format!("{} `{t}`: not valid{at}", first.trim_end_matches('.'))
+        }
+        None => first.replace("Unexpected end of file", "the file ends"),
+    }
+}
+
 /// Names under which files store the face corner list.
 const FACE_LIST_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
 
@@ -77,7 +120,7 @@ pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
             Element::named("header"),
             e.line()
                 .map_or(Position::Unknown, |l| Position::Line(l as u64)),
-            e.to_string(),
+            one_line_reason(&e.to_string()),
         )
     })?;
     let body = reader.get_ref().position() as usize;
@@ -744,7 +787,7 @@ fn read_ascii(
                     Some(l) => (Element::named(&def.name), Position::Line(l as u64)),
                     None => (Element::named(&def.name), Position::Unknown),
                 };
-                Error::input(path, element, position, e.to_string())
+                Error::input(path, element, position, one_line_reason(&e.to_string()))
             })?;
         let line_of = |k: usize| Position::Line(first_line + k as u64);
         if i == layout.vertex {

@@ -94,9 +94,26 @@ pub struct LoopsFile {
     pub tunnels: Vec<Loop>,
     /// Things the user should know (re-oriented faces, dropped degenerate faces).
     pub warnings: Vec<String>,
+    /// The input's holes (boundary loops), each sealed for the computation; absent for a
+    /// closed mesh.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub holes: Vec<HoleReport>,
     /// Time and memory of the run (`hantun loops --stats` only: it is not deterministic).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stats: Option<RunStats>,
+}
+
+/// One hole of the input: a boundary loop, sealed by a cone over its centroid.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HoleReport {
+    /// The component whose boundary it is.
+    pub component: u32,
+    /// The number of edges (and vertices) of its rim.
+    pub boundary_edges: u64,
+    /// The rim's Euclidean length.
+    pub length: f64,
+    /// Whether it was sealed for the computation (always, with `--holes seal`).
+    pub sealed: bool,
 }
 
 /// Time and memory of a run, per phase.

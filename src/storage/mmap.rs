@@ -66,6 +66,18 @@ impl Bytes {
         Ok(Bytes::Owned(buf))
     }
 
+    /// Maps a file that this process created and alone can reach (an unnamed temporary
+    /// file, such as decompressed input), read-only.
+    pub fn of_file(file: File) -> std::io::Result<Bytes> {
+        if file.metadata()?.len() == 0 {
+            return Ok(Bytes::Owned(Vec::new()));
+        }
+        // SAFETY: the file has no name (or one only this process knows) and is never
+        // written again after this point, so its bytes cannot change while mapped.
+        let map = unsafe { memmap2::Mmap::map(&file) }?;
+        Ok(Bytes::Mapped(map))
+    }
+
     /// Reads all of standard input into memory (a pipe cannot be mapped).
     pub fn stdin() -> Result<Bytes> {
         let mut buf = Vec::new();

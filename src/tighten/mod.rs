@@ -108,13 +108,33 @@ impl Echelon {
     }
 }
 
+/// The length tightening minimises: Euclidean, plus a penalty on the edges of seals (cones
+/// over the input's holes) so that loops go around a hole rather than across it.
 fn edge_length(s: &Surface, u: u32, v: u32) -> f64 {
     let (a, b) = (s.positions[u as usize], s.positions[v as usize]);
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+    match &s.seals {
+        Some(seals)
+            if seals.is_seal(s.global[u as usize]) || seals.is_seal(s.global[v as usize]) =>
+        {
+            d + seals.penalty
+        }
+        _ => d,
+    }
 }
 
 fn walks_length(s: &Surface, w: &Walks) -> f64 {
-    w.iter().map(|x| walk::length(&s.positions, x)).sum()
+    match s.seals {
+        None => w.iter().map(|x| walk::length(&s.positions, x)).sum(),
+        Some(_) => w
+            .iter()
+            .map(|x| {
+                (0..x.len())
+                    .map(|i| edge_length(s, x[i], x[(i + 1) % x.len()]))
+                    .sum::<f64>()
+            })
+            .sum(),
+    }
 }
 
 fn walks_class(ann: &Annotation, w: &Walks) -> Vec<u64> {

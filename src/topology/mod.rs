@@ -16,6 +16,7 @@
 //! - A duplicate face has the same three vertices as an earlier face (in any order).
 
 pub mod edges;
+pub mod holes;
 pub mod surface;
 pub mod unionfind;
 
@@ -401,4 +402,59 @@ fn bounding_box(positions: &[[f64; 3]]) -> Option<[[f64; 3]; 2]> {
                 [lo, hi]
             }),
     )
+}
+
+/// A position as an exactly comparable key: equal keys are equal coordinates (`-0.0` and
+/// `0.0` are one position).
+fn position_key(p: &[f64; 3]) -> [u64; 3] {
+    p.map(|c| if c == 0.0 { 0 } else { c.to_bits() })
+}
+
+/// Every vertex at the same position as an earlier vertex, with the earliest vertex at that
+/// position: pairs `(duplicate, original)` in increasing order of the duplicate.
+///
+/// # Complexity
+/// O(V log V) time (a parallel sort of vertex ids), 4 bytes per vertex.
+pub fn duplicate_positions(mesh: &Mesh) -> Vec<(VertexId, VertexId)> {
+    let p = &mesh.positions[..];
+    let mut ids: Vec<VertexId> = (0..p.len() as VertexId).collect();
+    ids.par_sort_unstable_by_key(|&v| (position_key(&p[v as usize]), v));
+    let mut pairs = Vec::new();
+    let mut first = 0;
+    for i in 1..ids.len() {
+        if position_key(&p[ids[i] as usize]) == position_key(&p[ids[first] as usize]) {
+            pairs.push((ids[i], ids[first]));
+        } else {
+            first = i;
+        }
+    }
+    pairs.sort_unstable();
+    pairs
+}
+
+/// The first vertex (by id) at the same position as an earlier one, with that one:
+/// `(earlier, later)`.
+pub fn duplicate_position(mesh: &Mesh) -> Option<(VertexId, VertexId)> {
+    duplicate_positions(mesh).first().map(|&(d, o)| (o, d))
+}
+
+/// Merges vertices at identical positions (`--weld`): every face corner names the earliest
+/// vertex at its position. The vertex list is kept, so input ids keep their meaning; the
+/// merged duplicates are left unused. Returns the number of vertices merged away.
+///
+/// Faces that become degenerate (two corners welded together) are then left out as every
+/// degenerate face is.
+pub fn weld(mesh: &mut Mesh) -> u64 {
+    let pairs = duplicate_positions(mesh);
+    if pairs.is_empty() {
+        return 0;
+    }
+    let mut to: Vec<VertexId> = (0..mesh.positions.len() as VertexId).collect();
+    for &(d, o) in &pairs {
+        to[d as usize] = o;
+    }
+    for t in mesh.triangles.iter_mut() {
+        *t = t.map(|v| to[v as usize]);
+    }
+    pairs.len() as u64
 }

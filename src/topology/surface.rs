@@ -46,6 +46,9 @@ pub struct Surface {
     pub link: Array<u32>,
     /// Faces whose orientation disagreed with the majority and were flipped.
     pub reoriented_faces: u64,
+    /// The seal vertices when holes of the input were sealed ([`crate::topology::holes`]),
+    /// in the ids of `global`.
+    pub seals: Option<crate::topology::holes::Seals>,
 }
 
 /// Orderable bits of a height: the order of [`f64::total_cmp`] as an integer order.
@@ -242,6 +245,7 @@ impl Surface {
                 link_start,
                 link,
                 reoriented_faces: 0,
+                seals: None,
             });
         }
         Ok(out)
@@ -314,6 +318,7 @@ impl Surface {
             link_start,
             link,
             reoriented_faces: reoriented,
+            seals: None,
         })
     }
 }

@@ -112,6 +112,7 @@ fn run_all(shapes: Vec<(String, Shape)>) {
         let step5 = |direction| LoopOptions {
             direction,
             tighten: None,
+            ..LoopOptions::default()
         };
         let mut results = Vec::new();
         for options in [
@@ -330,7 +331,7 @@ fn output_is_byte_identical_at_any_thread_count() {
 }
 
 #[test]
-fn open_and_non_manifold_meshes_are_refused_with_exit_2() {
+fn open_meshes_under_holes_error_and_non_manifold_meshes_are_refused_with_exit_2() {
     let Some(dir) = shared_meshes() else { return };
     let out = tempfile::tempdir().unwrap();
     for (name, words) in [
@@ -345,6 +346,8 @@ fn open_and_non_manifold_meshes_are_refused_with_exit_2() {
                 dir.join(format!("{name}.ply")).to_str().unwrap(),
                 "-o",
                 target.to_str().unwrap(),
+                "--holes",
+                "error",
             ],
             None,
         );

@@ -2,7 +2,9 @@
 
 mod bounded;
 mod cli;
+mod corpus;
 mod gen_shapes;
+mod holes;
 mod lift;
 mod linking;
 mod loops;

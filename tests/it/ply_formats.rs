@@ -203,7 +203,7 @@ fn missing_pieces_are_named() {
     let e = input_error(b"");
     assert!(e.reason.contains("empty"));
     let e = input_error(&[0x17, 0xff, 0x00, 0x42, 0x99]);
-    assert!(e.reason.contains("not a PLY or OFF"), "{}", e.reason);
+    assert!(e.reason.contains("not a PLY"), "{}", e.reason);
     let e = input_error(b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n");
     assert_eq!(e.element.to_string(), "face 0");
     assert_eq!(e.position, Position::Line(6));

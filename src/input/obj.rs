@@ -1,0 +1,144 @@
+//! Wavefront OBJ input: `v` and `f` lines; everything else is ignored.
+//!
+//! A vertex is `v x y z` (a fourth coordinate `w` and per-vertex colors after it are
+//! ignored). A face is `f c1 c2 c3 ...`, each corner `i`, `i/t`, `i//n` or `i/t/n`, where `i`
+//! counts from 1, or from the end when negative (`-1` is the latest vertex so far). Polygons
+//! are fanned into triangles like every other reader's. Lines of other kinds (`vn`, `vt`, `o`,
+//! `g`, `s`, `usemtl`, `mtllib`, `l`, `p`, comments) are skipped without being decoded, so a
+//! material name in a legacy encoding does not stop the read.
+
+use std::path::Path;
+
+use crate::error::{Element, Error, Position, Result};
+use crate::mesh::{Mesh, VertexId};
+use crate::storage::Store;
+
+/// Reads an OBJ file from its bytes. `path` names the file in error messages.
+pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
+    let mut mesh = Mesh::new_in(store);
+    let mut corners: Vec<i64> = Vec::with_capacity(8);
+    let mut resolved: Vec<VertexId> = Vec::with_capacity(8);
+    // Faces may name vertices that come later in the file (positive indices); the largest
+    // such index is checked once all vertices are known, with its line to blame.
+    let mut forward: Option<(u64, u64, i64)> = None;
+    let mut faces = 0u64;
+    for (line_no, line) in (1u64..).zip(bytes.split(|&b| b == b'\n')) {
+        let line = line.split(|&b| b == b'#').next().unwrap_or(&[]);
+        let mut tokens = line
+            .split(|b| b.is_ascii_whitespace())
+            .filter(|t| !t.is_empty());
+        let Some(kind) = tokens.next() else { continue };
+        let err = |element: Element, reason: String| {
+            Error::input(path, element, Position::Line(line_no), reason)
+        };
+        match kind {
+            b"v" => {
+                let index = mesh.positions.len() as u64;
+                let bad = |reason: String| err(Element::at("vertex", index), reason);
+                let mut p = [0.0; 3];
+                for c in p.iter_mut() {
+                    let tok = tokens
+                        .next()
+                        .ok_or_else(|| bad("a vertex needs 3 coordinates".into()))?;
+                    *c = number(tok).ok_or_else(|| {
+                        bad(format!(
+                            "`{}` is not a number",
+                            String::from_utf8_lossy(tok)
+                        ))
+                    })?;
+                    if !c.is_finite() {
+                        return Err(bad(format!(
+                            "coordinate `{}` is not a finite number",
+                            String::from_utf8_lossy(tok)
+                        )));
+                    }
+                }
+                if mesh.positions.len() == u32::MAX as usize {
+                    return Err(bad(
+                        "more vertices than this build supports (4294967295)".into()
+                    ));
+                }
+                mesh.positions.push(p);
+            }
+            b"f" => {
+                let index = faces;
+                faces += 1;
+                let bad = |reason: String| err(Element::at("face", index), reason);
+                corners.clear();
+                for tok in tokens {
+                    let i = tok.split(|&b| b == b'/').next().unwrap_or(&[]);
+                    let v = std::str::from_utf8(i)
+                        .ok()
+                        .and_then(|s| s.parse::<i64>().ok())
+                        .ok_or_else(|| {
+                            bad(format!(
+                                "corner `{}` does not start with a vertex index",
+                                String::from_utf8_lossy(tok)
+                            ))
+                        })?;
+                    corners.push(v);
+                }
+                if corners.len() < 3 {
+                    return Err(bad(format!(
+                        "a face needs at least 3 corners, this one has {}",
+                        corners.len()
+                    )));
+                }
+                let known = mesh.positions.len() as i64;
+                resolved.clear();
+                for &c in &corners {
+                    let v = match c {
+                        0 => return Err(bad("corner index 0: OBJ indices start at 1".into())),
+                        c if c < 0 => {
+                            if -c > known {
+                                return Err(bad(format!(
+                                    "relative corner index {c} reaches before the first vertex ({known} vertices so far)"
+                                )));
+                            }
+                            known + c
+                        }
+                        c => {
+                            if c > u32::MAX as i64 {
+                                return Err(bad(format!("corner index {c} is out of range")));
+                            }
+                            if c > known && forward.map_or(true, |(_, _, m)| c > m) {
+                                forward = Some((line_no, index, c));
+                            }
+                            c - 1
+                        }
+                    };
+                    resolved.push(v as VertexId);
+                }
+                mesh.push_polygon(&resolved);
+                if mesh.triangles.len() > u32::MAX as usize {
+                    return Err(bad(
+                        "more triangles than this build supports (4294967295)".into()
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    let n = mesh.positions.len() as i64;
+    if let Some((line, face, c)) = forward.filter(|&(_, _, c)| c > n) {
+        return Err(Error::input(
+            path,
+            Element::at("face", face),
+            Position::Line(line),
+            format!("corner index {c} is out of range (the file has {n} vertices)"),
+        ));
+    }
+    if mesh.positions.is_empty() {
+        return Err(Error::input(
+            path,
+            Element::named("vertex"),
+            Position::Unknown,
+            "the file has no `v` lines: not an OBJ mesh",
+        ));
+    }
+    Ok(mesh)
+}
+
+fn number(tok: &[u8]) -> Option<f64> {
+    std::str::from_utf8(tok).ok()?.parse::<f64>().ok()
+}
