@@ -11,6 +11,7 @@ mod loops;
 mod manifest;
 mod ply_formats;
 mod reeb;
+mod shuffle;
 mod tighten;
 mod util;
 mod verify;
