@@ -23,13 +23,17 @@ struct Args {
 #[derive(Subcommand)]
 enum Command {
     /// Validate a mesh and report its topology: components, boundary, manifoldness,
-    /// orientation, genus.
+    /// orientation, self-intersections, genus.
     Info {
         /// The mesh (PLY or OFF); `-` reads standard input.
         file: PathBuf,
         /// Print the report as JSON on stdout.
         #[arg(long)]
         json: bool,
+        /// Skip the search for intersecting triangles (about as costly as the rest of the
+        /// report); `self_intersections` is then `null`.
+        #[arg(long)]
+        no_intersections: bool,
     },
     /// Compute g handle and g tunnel loops of every closed component (the paper's Steps 1
     /// to 6: Reeb graph, lifted and dual loops, linking numbers, tightening) and write them
@@ -72,7 +76,11 @@ fn main() -> ExitCode {
         }
     };
     let result = match args.command {
-        Command::Info { file, json } => cli::info(&file, json),
+        Command::Info {
+            file,
+            json,
+            no_intersections,
+        } => cli::info(&file, json, !no_intersections),
         Command::Loops(args) => cli::loops(args),
         Command::Verify { mesh, loops, json } => {
             cli::verify::run(&mesh, &loops, json).and_then(|passed| {

@@ -39,10 +39,13 @@ pub(crate) fn stdout_failure(e: io::Error) -> Failure {
     }
 }
 
-/// `hantun info FILE [--json]`.
-pub fn info(file: &Path, json: bool) -> Result<(), Failure> {
+/// `hantun info FILE [--json] [--no-intersections]`.
+pub fn info(file: &Path, json: bool, intersections: bool) -> Result<(), Failure> {
     let mesh = input::read_mesh(file)?;
-    let info = topology::analyze(&mesh);
+    let mut info = topology::analyze(&mesh);
+    if intersections {
+        info.self_intersections = Some(topology::intersect::self_intersections(&mesh));
+    }
     let mut out = io::stdout().lock();
     let text = if json {
         let mut s = serde_json::to_string_pretty(&info)
@@ -106,6 +109,7 @@ fn human(file: &Path, i: &MeshInfo) -> String {
     if i.isolated_vertices > 0 {
         line("isolated vertices", i.isolated_vertices.to_string());
     }
+    self_intersection_lines(&mut line, i);
     line("euler characteristic", i.euler_characteristic.to_string());
     line(
         "genus",
@@ -135,6 +139,42 @@ fn human(file: &Path, i: &MeshInfo) -> String {
         }
     }
     s
+}
+
+/// The `self-intersecting` line of `hantun info` (and `zero-area faces` when there are any).
+fn self_intersection_lines(line: &mut impl FnMut(&str, String), i: &MeshInfo) {
+    let Some(x) = &i.self_intersections else {
+        line(
+            "self-intersecting",
+            "not checked (--no-intersections)".into(),
+        );
+        return;
+    };
+    let what = if i.polygons != i.faces {
+        "triangles"
+    } else {
+        "faces"
+    };
+    match (x.first_pair, x.first_pair_shared_vertices) {
+        (Some([a, b]), Some(shared)) => line(
+            "self-intersecting",
+            format!(
+                "yes ({} pairs: {} sharing no vertex, {} sharing a vertex, {} folded at an edge; first: {what} {a} and {b}, {})",
+                x.pairs,
+                x.pairs_sharing_no_vertex,
+                x.pairs_sharing_a_vertex,
+                x.pairs_sharing_an_edge,
+                topology::intersect::describe_shared(shared)
+            ),
+        ),
+        _ => line("self-intersecting", "no".into()),
+    }
+    if let Some(f) = x.first_zero_area_face {
+        line(
+            "zero-area faces",
+            format!("{} (first: {what} {f})", x.zero_area_faces),
+        );
+    }
 }
 
 /// Parses `x,y,z` into a direction.
@@ -199,6 +239,58 @@ pub struct LoopsArgs {
     /// the file is then no longer byte-identical from run to run).
     #[arg(long)]
     pub stats: bool,
+    /// What to do when triangles of the mesh intersect each other, so that it is not an
+    /// embedded surface and its handles and tunnels are not defined: `warn` (go on, with a
+    /// warning on stderr and in the loops file), `error` (stop with exit code 2 and write
+    /// nothing) or `ignore` (skip the check).
+    #[arg(long, value_enum, value_name = "WHAT", default_value_t = SelfIntersectionPolicy::Warn)]
+    pub self_intersections: SelfIntersectionPolicy,
+}
+
+/// `hantun loops --self-intersections`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SelfIntersectionPolicy {
+    /// Go on with a warning.
+    Warn,
+    /// Stop with exit code 2.
+    Error,
+    /// Do not check.
+    Ignore,
+}
+
+/// The self-intersection check of `hantun loops`: `Ok(Some(warning))` when the mesh
+/// intersects itself and the policy is `warn`, an input error when it is `error`.
+fn check_self_intersections(
+    path: &Path,
+    mesh: &hantun::Mesh,
+    policy: SelfIntersectionPolicy,
+) -> Result<Option<String>, Failure> {
+    if policy == SelfIntersectionPolicy::Ignore {
+        return Ok(None);
+    }
+    let x = topology::intersect::self_intersections(mesh);
+    let (Some([a, b]), Some(shared)) = (x.first_pair, x.first_pair_shared_vertices) else {
+        return Ok(None);
+    };
+    let what = if mesh.polygons != mesh.triangles.len() as u64 {
+        "triangle"
+    } else {
+        "face"
+    };
+    let reason = format!(
+        "intersects {what} {b} ({}): the surface is not embedded, so its handle and tunnel loops are not defined ({} intersecting pairs of triangles in all)",
+        topology::intersect::describe_shared(shared),
+        x.pairs
+    );
+    if policy == SelfIntersectionPolicy::Error {
+        return Err(Failure::Lib(Error::input(
+            path,
+            hantun::error::Element::at(what, a as u64),
+            hantun::error::Position::Unknown,
+            format!("{reason}; --self-intersections warn goes on anyway"),
+        )));
+    }
+    Ok(Some(format!("{}: {what} {a} {reason}", path.display())))
 }
 
 /// On Ctrl-C (or SIGTERM), removes the temporary work directory and exits with 130; the
@@ -278,6 +370,11 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     let monitor = monitor::Monitor::new(bars, args.stats);
     monitor.begin(Phase::Read, 0);
     let mesh = input::read_mesh_in(&args.mesh, &store)?;
+    // Self-intersections (issue 6): before anything is computed or written.
+    let intersecting = check_self_intersections(&args.mesh, &mesh, args.self_intersections)?;
+    if let (Some(w), false) = (&intersecting, args.quiet) {
+        let _ = writeln!(io::stderr(), "hantun: warning: {w}");
+    }
     let options = hantun::pipeline::LoopOptions {
         direction: args.direction,
         tighten: (!args.no_tighten).then(|| hantun::tighten::TightenOptions {
@@ -286,6 +383,11 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         }),
     };
     let mut result = hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)?;
+    // Recorded first in the loops file; already printed above.
+    let printed_early = intersecting.is_some() as usize;
+    if let Some(w) = intersecting {
+        result.warnings.insert(0, w);
+    }
     monitor.begin(Phase::Write, 0);
     // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
     if let Some(obj) = &args.obj {
@@ -327,7 +429,7 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     )?;
     if !args.quiet {
         let mut err = io::stderr().lock();
-        for w in &result.warnings {
+        for w in &result.warnings[printed_early..] {
             let _ = writeln!(err, "hantun: warning: {w}");
         }
         for c in &result.components {

@@ -16,6 +16,7 @@
 //! - A duplicate face has the same three vertices as an earlier face (in any order).
 
 pub mod edges;
+pub mod intersect;
 pub mod surface;
 pub mod unionfind;
 
@@ -73,6 +74,9 @@ pub struct MeshInfo {
     pub bounding_box: Option<[[f64; 3]; 2]>,
     /// Each component, ordered by its first face in the file.
     pub per_component: Vec<ComponentInfo>,
+    /// Intersecting pairs of triangles ([`intersect::self_intersections`]); `null` when
+    /// not checked: [`analyze`] leaves it to the caller, because it costs as much again.
+    pub self_intersections: Option<intersect::SelfIntersections>,
     /// The first offending element of each kind, for error messages.
     #[serde(skip)]
     pub first: Offenders,
@@ -368,6 +372,7 @@ pub fn analyze(mesh: &Mesh) -> MeshInfo {
         genus: genus_total,
         bounding_box,
         per_component: comps,
+        self_intersections: None,
         first,
     }
 }
