@@ -3,6 +3,7 @@
 mod bounded;
 mod cli;
 mod gen_shapes;
+mod intersect;
 mod lift;
 mod linking;
 mod loops;
