@@ -23,7 +23,7 @@ struct Args {
 #[derive(Subcommand)]
 enum Command {
     /// Validate a mesh and report its topology: components, boundary, manifoldness,
-    /// orientation, genus.
+    /// orientation, self-intersections, genus.
     Info {
         /// The mesh (PLY, OFF, OBJ or STL, optionally gzip-compressed); `-` reads standard
         /// input.
@@ -34,6 +34,10 @@ enum Command {
         /// The mesh's format, when neither its first bytes nor its name tell.
         #[arg(long, value_enum, value_name = "FORMAT")]
         format: Option<cli::InputFormat>,
+        /// Skip the search for intersecting triangles (about as costly as the rest of the
+        /// report); `self_intersections` is then `null`.
+        #[arg(long)]
+        no_intersections: bool,
     },
     /// Compute g handle and g tunnel loops of every closed component (the paper's Steps 1
     /// to 6: Reeb graph, lifted and dual loops, linking numbers, tightening) and write them
@@ -77,7 +81,12 @@ fn main() -> ExitCode {
         }
     };
     let result = match args.command {
-        Command::Info { file, json, format } => cli::info(&file, json, format),
+        Command::Info {
+            file,
+            json,
+            format,
+            no_intersections,
+        } => cli::info(&file, json, format, !no_intersections),
         Command::Loops(args) => cli::loops(args),
         Command::Verify { mesh, loops, json } => {
             cli::verify::run(&mesh, &loops, json).and_then(|passed| {

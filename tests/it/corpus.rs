@@ -46,7 +46,11 @@ fn every_corpus_file_is_refused_with_exit_2_and_its_reason() {
             "{file}: the message names the file: {err}"
         );
         assert!(err.contains(phrase), "{file}: `{phrase}` missing in: {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{file}: one message: {err}");
+        let errors = err
+            .lines()
+            .filter(|l| !l.starts_with("hantun: warning:"))
+            .count();
+        assert_eq!(errors, 1, "{file}: one error message: {err}");
         assert!(!err.contains("panicked"), "{file}: {err}");
         assert_eq!(std::fs::read(&json).unwrap(), b"earlier result", "{file}");
         assert!(!obj.exists(), "{file}: no OBJ on error");

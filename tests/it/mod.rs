@@ -5,6 +5,7 @@ mod cli;
 mod corpus;
 mod gen_shapes;
 mod holes;
+mod intersect;
 mod lift;
 mod linking;
 mod loops;
