@@ -53,6 +53,7 @@ pub mod output;
 pub mod pipeline;
 pub mod progress;
 pub mod reeb;
+pub mod render;
 #[allow(unsafe_code)]
 pub mod storage;
 pub mod tighten;

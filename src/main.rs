@@ -60,6 +60,10 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Draw the loops on the mesh, shaded on the CPU, in several views around it, as a PNG:
+    /// handles orange, tunnels blue, hidden parts faint; a legend gives the counts and the
+    /// genus.
+    Render(cli::render::RenderArgs),
 }
 
 fn main() -> ExitCode {
@@ -74,6 +78,7 @@ fn main() -> ExitCode {
     let result = match args.command {
         Command::Info { file, json } => cli::info(&file, json),
         Command::Loops(args) => cli::loops(args),
+        Command::Render(args) => cli::render::run(args),
         Command::Verify { mesh, loops, json } => {
             cli::verify::run(&mesh, &loops, json).and_then(|passed| {
                 if passed {

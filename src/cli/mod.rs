@@ -1,6 +1,7 @@
 //! The subcommands: each turns parsed options into library calls and prints the result.
 
 pub mod monitor;
+pub mod render;
 pub mod verify;
 
 use std::io::{self, IsTerminal, Write};
@@ -234,7 +235,7 @@ fn print_stats(s: &hantun::output::RunStats) {
     );
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
+pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
     if a.as_os_str() == "-" || b.as_os_str() == "-" {
         return false;
     }
