@@ -171,6 +171,10 @@ pub struct LoopsArgs {
     /// vertices.
     #[arg(long, value_name = "LOOPS.obj")]
     pub obj: Option<PathBuf>,
+    /// Also write the mesh with the loops as colored PLY edge elements (handles orange,
+    /// tunnels blue; binary little-endian), for MeshLab or Blender.
+    #[arg(long, value_name = "LOOPS.ply")]
+    pub ply: Option<PathBuf>,
     /// Height direction of the Reeb graph, `x,y,z` (default: a fixed generic direction).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_direction, allow_hyphen_values = true)]
     pub direction: Option<[f64; 3]>,
@@ -247,7 +251,10 @@ pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
 
 /// `hantun loops MESH -o LOOPS.json [--obj LOOPS.obj] [--direction x,y,z] [--threads N]`.
 pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
-    for out in std::iter::once(&args.output).chain(args.obj.as_ref()) {
+    for out in std::iter::once(&args.output)
+        .chain(args.obj.as_ref())
+        .chain(args.ply.as_ref())
+    {
         if same_file(out, &args.mesh) {
             return Err(Failure::Lib(Error::Options(format!(
                 "the output {} is the input mesh; refusing to overwrite it",
@@ -291,6 +298,9 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
     if let Some(obj) = &args.obj {
         hantun::output::write_atomic(obj, result.to_obj(&mesh.positions).as_bytes())?;
+    }
+    if let Some(ply) = &args.ply {
+        hantun::output::write_atomic(ply, &result.to_ply(&mesh.positions, &mesh.triangles))?;
     }
     if args.stats {
         // Figures up to here; the JSON itself is written after.

@@ -1,4 +1,5 @@
-//! Output: the loops file (JSON, `hantun-loops/1`) and its views (OBJ polylines).
+//! Output: the loops file (JSON, `hantun-loops/1`) and its views (OBJ polylines, PLY with
+//! colored edges).
 //!
 //! The JSON is what pipelines read (`../shared/notes/loops-format.md`): vertex indices are
 //! 0-based input ids; a loop of one piece is `"vertices"`, one of several pieces
@@ -168,6 +169,78 @@ impl LoopsFile {
             }
         }
         s
+    }
+}
+
+impl LoopsFile {
+    /// The mesh and its loops as a binary little-endian PLY file that MeshLab and Blender
+    /// show: the input vertices (`float x, y, z`), the triangles (`list uchar int
+    /// vertex_indices`), and one `edge` element (`int vertex1, vertex2; uchar red, green,
+    /// blue`) per loop edge (indices are `uint` beyond 2^31 - 1 vertices), handles in [`crate::render::HANDLE_COLOR`] and tunnels in
+    /// [`crate::render::TUNNEL_COLOR`], handles first, each loop's walks in order.
+    ///
+    /// # Example
+    /// ```
+    /// let shape = hantun_gen::torus(&hantun_gen::TorusParams::default());
+    /// let mesh = hantun::Mesh { positions: shape.positions.into(), triangles: shape.faces.into(), polygons: 0 };
+    /// let loops = hantun::pipeline::find_loops(&mesh, "torus.ply".as_ref(), &Default::default())?;
+    /// let ply = loops.to_ply(&mesh.positions, &mesh.triangles);
+    /// let text = String::from_utf8_lossy(&ply[..400]);
+    /// let edges: usize = loops.handles.iter().chain(&loops.tunnels)
+    ///     .flat_map(|l| &l.cycles).map(|c| c.len()).sum();
+    /// assert!(text.contains(&format!("element edge {edges}\n")));
+    /// # Ok::<(), hantun::Error>(())
+    /// ```
+    pub fn to_ply(&self, positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<u8> {
+        let edges: usize = self
+            .handles
+            .iter()
+            .chain(&self.tunnels)
+            .flat_map(|l| &l.cycles)
+            .map(Vec::len)
+            .sum();
+        let index = if positions.len() <= i32::MAX as usize {
+            "int"
+        } else {
+            "uint"
+        };
+        let header = format!(
+            "ply\nformat binary_little_endian 1.0\ncomment hantun loops: handles and tunnels as colored edges\n\
+             element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+             element face {}\nproperty list uchar {index} vertex_indices\n\
+             element edge {edges}\nproperty {index} vertex1\nproperty {index} vertex2\n\
+             property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
+            positions.len(),
+            triangles.len()
+        );
+        let mut out = Vec::with_capacity(
+            header.len() + positions.len() * 12 + triangles.len() * 13 + edges * 11,
+        );
+        out.extend_from_slice(header.as_bytes());
+        for p in positions {
+            for c in p {
+                out.extend_from_slice(&(*c as f32).to_le_bytes());
+            }
+        }
+        for t in triangles {
+            out.push(3);
+            for &v in t {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        for (color, loops) in [
+            (crate::render::HANDLE_COLOR, &self.handles),
+            (crate::render::TUNNEL_COLOR, &self.tunnels),
+        ] {
+            for c in loops.iter().flat_map(|l| &l.cycles) {
+                for k in 0..c.len() {
+                    out.extend_from_slice(&c[k].to_le_bytes());
+                    out.extend_from_slice(&c[(k + 1) % c.len()].to_le_bytes());
+                    out.extend_from_slice(&color);
+                }
+            }
+        }
+        out
     }
 }
 

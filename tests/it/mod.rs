@@ -9,6 +9,7 @@ mod loops;
 mod manifest;
 mod ply_formats;
 mod reeb;
+mod render;
 mod tighten;
 mod util;
 mod verify;
