@@ -672,14 +672,26 @@ fn draw_view(
     }
 
     // Loops: capsules per edge, depth-tested against the surface.
-    let core_r = (0.0075 * w.min(h) as f32).max(2.0);
-    let rim_r = core_r + (0.35 * core_r).max(1.5);
-    let hidden_r = 0.6 * core_r;
-    let bias = 2.5 * rim_r / cam.scale as f32;
+    let full_r = (0.0075 * w.min(h) as f32).max(2.0);
+    let bias = 2.5 * (full_r * 1.35 + 1.5) / cam.scale as f32;
     let mut visible = vec![Fragment::NONE; w * h];
     let mut hidden = vec![Fragment::NONE; w * h];
     for o in overlays {
         for c in o.cycles {
+            // A loop that is small on screen (an eyelet) is drawn thinner, down to 1.5
+            // pixels wide, so that its shape shows rather than a blob.
+            let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+            for &v in c {
+                let p = screen[v as usize];
+                for k in 0..2 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            let size = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+            let core_r = (0.12 * size).clamp(2.0, full_r);
+            let rim_r = core_r + (0.35 * core_r).max(1.0);
+            let hidden_r = 0.6 * core_r;
             for i in 0..c.len() {
                 let a = screen[c[i] as usize];
                 let b = screen[c[(i + 1) % c.len()] as usize];
