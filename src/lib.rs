@@ -7,16 +7,27 @@
 //! sweep that keeps only the current level set, and large arrays live on disk.
 //!
 //! ## The pipeline
-//! Data flows one way through one module per stage:
+//! Data flows one way through one module per stage ([`pipeline::find_loops`] runs them all,
+//! each closed component in parallel):
 //!
-//! 1. [`input`]: read PLY (ASCII and binary) and OFF, from a memory map.
-//! 2. [`topology`]: edges, components, boundary, manifoldness, orientation, genus.
-//! 3. [`linking`]: linking numbers of loops with pushed-off copies (handle or tunnel?), and
-//!    linear algebra over Z2.
+//! 1. [`input`]: read PLY (ASCII and binary) and OFF, from a memory map, into a [`Mesh`].
+//! 2. [`topology`]: edges, components, boundary, manifoldness, orientation, genus
+//!    (`hantun info`); each closed component becomes an oriented surface with its vertices
+//!    renumbered in height order.
+//! 3. [`reeb`]: the sweep of the level sets in height order that builds the Reeb graph
+//!    (the paper's Step 1).
+//! 4. [`loops`]: a cycle basis of the Reeb graph, lifted to loops on the surface and their
+//!    dual contours (Steps 2 and 3); handles and tunnels as the kernels of the linking
+//!    forms (Step 5).
+//! 5. [`linking`]: linking numbers of the loops with pushed-off copies, intersection
+//!    numbers, linear algebra over Z2 (Step 4 and Step 5's matrices).
+//! 6. [`tighten`]: shortest-path trees and homology classes ([`annotation`]) that make the
+//!    loops short (Step 6, the paper's Algorithm 2).
+//! 7. [`output`]: the `hantun-loops/1` JSON, OBJ and PLY views, atomic writes.
 //!
-//! The Reeb graph sweep, the loops, tightening, out-of-core storage and the loop outputs are
-//! the next stages; [`storage`] already holds the memory map through which every file is
-//! read.
+//! Every array of the mesh's size lives in a [`storage::Store`]: on the heap within a
+//! memory budget, beyond it in memory-mapped spill files, so that a mesh larger than memory
+//! runs through the same code.
 //!
 //! Beside the pipeline:
 //! - [`annotation`]: the Z2 homology class of every edge (tree-cotree), so that the class of
@@ -24,6 +35,8 @@
 //! - [`verify`]: `hantun verify`, a checker of loops files that shares no code with the
 //!   sweep or the pipeline's linking numbers: its own basis of H1, orientation, push-offs
 //!   and exact linking numbers, each checked against intersection numbers.
+//! - [`render`]: `hantun render`, pictures of the loops on the shaded mesh, drawn on the CPU.
+//! - [`progress`]: the phases of a run and the observer that reports them.
 //!
 //! ## Memory maps
 //! Input files are mapped read-only. A file must not be modified or truncated while hantun

@@ -141,6 +141,23 @@ pub const FORMAT: &str = "hantun-loops/1";
 
 impl LoopsFile {
     /// The JSON text, pretty-printed, with a final newline.
+    ///
+    /// # Example
+    /// ```
+    /// let shape = hantun_gen::torus(&hantun_gen::TorusParams::default());
+    /// let mesh = hantun::Mesh { positions: shape.positions.into(), triangles: shape.faces.into(), polygons: 0 };
+    /// let loops = hantun::pipeline::find_loops(&mesh, "torus.ply".as_ref(), &Default::default())?;
+    /// let v: serde_json::Value = serde_json::from_str(&loops.to_json()?).unwrap();
+    /// assert_eq!(v["format"], "hantun-loops/1");
+    /// assert_eq!(v["components"][0]["genus"], 1);
+    /// let handle = v["handles"][0]["vertices"].as_array().unwrap();
+    /// assert!(handle.len() >= 3);
+    /// // The OBJ view: one `l a b` line per loop edge, 1-based.
+    /// let obj = loops.to_obj(&mesh.positions);
+    /// let edges = obj.lines().filter(|l| l.starts_with("l ")).count();
+    /// assert_eq!(edges, handle.len() + v["tunnels"][0]["vertices"].as_array().unwrap().len());
+    /// # Ok::<(), hantun::Error>(())
+    /// ```
     pub fn to_json(&self) -> Result<String> {
         let mut s = serde_json::to_string_pretty(self)
             .map_err(|e| Error::Internal(format!("JSON encoding: {e}")))?;
@@ -246,6 +263,20 @@ impl LoopsFile {
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, flushed,
 /// then renamed over the target. `-` writes to standard output.
+///
+/// # Example
+/// ```
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("out.txt");
+/// hantun::output::write_atomic(&path, b"first")?;
+/// hantun::output::write_atomic(&path, b"second")?;
+/// assert_eq!(std::fs::read(&path).unwrap(), b"second");
+/// // A directory that does not exist: an error, and nothing is created.
+/// let missing = dir.path().join("no/such/dir/out.txt");
+/// assert!(hantun::output::write_atomic(&missing, b"x").is_err());
+/// assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+/// # Ok::<(), hantun::Error>(())
+/// ```
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let err = |source: std::io::Error| Error::Write {
         path: path.to_path_buf(),

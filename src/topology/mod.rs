@@ -187,6 +187,17 @@ fn is_degenerate(t: &[VertexId; 3]) -> bool {
 /// O(F log F) time, dominated by two parallel sorts (the edge table, duplicate faces);
 /// about 40 bytes per triangle of auxiliary memory. The result does not depend on the
 /// number of threads.
+///
+/// # Example
+/// ```
+/// // A lattice of 2 x 2 x 1 cells: a grid graph with 18 nodes and 33 beams, genus 33 - 18 + 1.
+/// let shape = hantun_gen::lattice(&hantun_gen::GridParams::lattice(2, 2, 1));
+/// let mesh = hantun::Mesh { positions: shape.positions.into(), triangles: shape.faces.into(), polygons: 0 };
+/// let info = hantun::topology::analyze(&mesh);
+/// assert!(info.closed && info.manifold && info.consistently_oriented);
+/// assert_eq!((info.components, info.genus), (1, Some(16)));
+/// assert_eq!(info.euler_characteristic, 2 - 2 * 16);
+/// ```
 pub fn analyze(mesh: &Mesh) -> MeshInfo {
     let faces = &mesh.triangles;
     let nv = mesh.positions.len();

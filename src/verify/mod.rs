@@ -166,6 +166,26 @@ struct Walked {
 /// [`Error::Unverifiable`] when the geometry defeats the check (degenerate or
 /// self-intersecting faces, no enclosed volume, a contradiction between linking and
 /// intersection numbers); [`Error::Internal`] for a broken invariant.
+///
+/// # Example
+/// ```
+/// use hantun::{pipeline, verify};
+/// let shape = hantun_gen::torus(&hantun_gen::TorusParams::default());
+/// let mesh = hantun::Mesh { positions: shape.positions.into(), triangles: shape.faces.into(), polygons: 0 };
+/// let loops = pipeline::find_loops(&mesh, "torus.ply".as_ref(), &Default::default())?;
+/// let file = verify::LoopsFile::parse(loops.to_json()?.as_bytes(), "torus.json".as_ref())?;
+/// let report = verify::verify(&mesh, &file)?;
+/// assert!(report.passed, "{:?}", report.problems);
+///
+/// // Handles and tunnels swapped: each list is now of the wrong family.
+/// let swapped = format!(
+///     r#"{{"handles": [{{"component": 0, "vertices": {:?}}}], "tunnels": [{{"component": 0, "vertices": {:?}}}]}}"#,
+///     loops.tunnels[0].cycles[0], loops.handles[0].cycles[0]
+/// );
+/// let file = verify::LoopsFile::parse(swapped.as_bytes(), "swapped.json".as_ref())?;
+/// assert!(!verify::verify(&mesh, &file)?.passed);
+/// # Ok::<(), hantun::Error>(())
+/// ```
 pub fn verify(mesh: &Mesh, file: &LoopsFile) -> Result<Report> {
     let info = topology::analyze(mesh);
     let labels = topology::components(mesh);
