@@ -35,7 +35,8 @@ fn parse_axis(s: &str) -> Result<Axis, String> {
 pub struct RenderArgs {
     /// The mesh (PLY or OFF); `-` reads standard input.
     pub mesh: PathBuf,
-    /// The loops file (JSON, `hantun-loops/1`, as `hantun loops` writes it).
+    /// The loops file (JSON, `hantun-loops/1`, as `hantun loops` writes it); `-` reads
+    /// standard input.
     pub loops: PathBuf,
     /// The picture to write (PNG); `-` writes to standard output.
     #[arg(short = 'o', long = "output", value_name = "VIEW.png")]
