@@ -69,6 +69,10 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Draw the loops on the mesh, shaded on the CPU, in several views around it, as a PNG:
+    /// handles orange, tunnels blue, hidden parts faint; a legend gives the counts and the
+    /// genus.
+    Render(cli::render::RenderArgs),
 }
 
 fn main() -> ExitCode {
@@ -88,6 +92,7 @@ fn main() -> ExitCode {
             no_intersections,
         } => cli::info(&file, json, format, !no_intersections),
         Command::Loops(args) => cli::loops(args),
+        Command::Render(args) => cli::render::run(args),
         Command::Verify { mesh, loops, json } => {
             cli::verify::run(&mesh, &loops, json).and_then(|passed| {
                 if passed {

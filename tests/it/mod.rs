@@ -12,6 +12,7 @@ mod loops;
 mod manifest;
 mod ply_formats;
 mod reeb;
+mod render;
 mod shuffle;
 mod tighten;
 mod util;
