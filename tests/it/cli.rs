@@ -67,3 +67,31 @@ fn usage_errors_exit_2_and_help_exits_0() {
     assert_eq!(help.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&help.stdout).contains("info"));
 }
+
+#[cfg(unix)]
+#[test]
+fn outputs_get_the_mode_of_any_new_file() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("torus.ply");
+    let s = hantun_gen::torus(&hantun_gen::TorusParams::default());
+    s.write_ply(std::fs::File::create(&mesh).unwrap(), false)
+        .unwrap();
+    let out = dir.path().join("loops.json");
+    let r = hantun(
+        &[
+            "loops",
+            mesh.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+        None,
+    );
+    assert!(r.status.success());
+    // A file made the ordinary way (mode 0666 less the umask) is the reference.
+    let plain = dir.path().join("plain");
+    std::fs::write(&plain, b"x").unwrap();
+    let mode = |p: &std::path::Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode(&out), mode(&plain), "the loops file is not private");
+}
