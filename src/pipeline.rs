@@ -18,7 +18,7 @@ use crate::progress::{Observer, Phase, Silent};
 use crate::reeb::{self, sweep};
 use crate::storage::Array;
 use crate::tighten::{self, TightenOptions};
-use crate::topology::{self, surface::Surface};
+use crate::topology::surface::Surface;
 
 /// Options of the loop computation.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,7 +98,6 @@ pub fn find_loops_observed(
 ) -> Result<LoopsFile> {
     let dir = direction(options)?;
     observer.begin(Phase::Surface, mesh.triangles.len() as u64);
-    let labels = topology::components(mesh);
     let mut warnings = Vec::new();
     let degenerate = mesh
         .triangles
@@ -112,8 +111,7 @@ pub fn find_loops_observed(
     }
     // Validate and extract every component first, so that the first bad one is reported
     // before any work is done.
-    let surfaces: Vec<Surface> = Surface::extract_all_ordered(mesh, &labels, path, dir)?;
-    drop(labels);
+    let surfaces: Vec<Surface> = Surface::extract_all(mesh, path, dir)?;
     observer.advance(mesh.triangles.len() as u64);
     // One component reports its own phases; several, run in parallel, report as a whole.
     let results: Vec<ComponentLoops> = if surfaces.len() == 1 {

@@ -91,11 +91,14 @@ pub struct SweepStats {
 
 /// The sweep over one surface.
 pub struct Sweep<'a> {
-    s: &'a Surface,
     rank: &'a [u32],
+    /// The surface's rings and their offsets, as plain slices for the inner loops.
+    link: &'a [u32],
+    link_start: &'a [u32],
     items: Vec<Item>,
     free_items: Vec<u32>,
-    /// Per half-edge `v -> w` with `w` below `v`: the list item of edge `vw`.
+    /// Per half-edge `v -> w` with `w` below `v`: the list item of edge `vw`, plus one (0
+    /// where none is stored, so that the array starts as zeros and needs no filling).
     item_of: Array<u32>,
     contours: Vec<Contour>,
     free_contours: Vec<u32>,
@@ -119,11 +122,12 @@ pub fn run(
     lifting: Option<Lifting>,
 ) -> (ReebGraph, SweepStats, Option<Lifting>) {
     let mut sweep = Sweep {
-        s: surface,
         rank,
+        link: &surface.link,
+        link_start: &surface.link_start,
         items: Vec::new(),
         free_items: Vec::new(),
-        item_of: surface.store().filled(surface.link.len(), NIL),
+        item_of: surface.store().zeroed(surface.link.len()),
         contours: Vec::new(),
         free_contours: Vec::new(),
         live: 0,
@@ -149,6 +153,13 @@ struct Run {
 }
 
 impl<'a> Sweep<'a> {
+    /// The neighbours of `v`, counter-clockwise.
+    #[inline]
+    fn ring(&self, v: u32) -> &'a [u32] {
+        let (link, start) = (self.link, self.link_start);
+        &link[start[v as usize] as usize..start[v as usize + 1] as usize]
+    }
+
     fn alloc_item(&mut self, lower: u32, upper: u32) -> u32 {
         let item = Item {
             next: NIL,
@@ -200,16 +211,16 @@ impl<'a> Sweep<'a> {
     /// Creates the items of the upper star edges at slots `run` of `v`, in clockwise order,
     /// linked to each other; returns (first, last) in contour order.
     fn upper_items(&mut self, v: u32, run: Run, contour: u32) -> (u32, u32) {
-        let base = self.s.link_start[v as usize] as usize;
-        let d = self.s.neighbours(v).len();
+        let base = self.link_start[v as usize] as usize;
+        let d = self.ring(v).len();
         let (mut first, mut last) = (NIL, NIL);
         for j in (0..run.len).rev() {
             let h = base + (run.start + j) % d;
-            let w = self.s.link[h];
+            let w = self.link[h];
             let it = self.alloc_item(v, w);
             self.items[it as usize].contour = contour;
             // Stored at v -> w; w finds it through `lower_item` when it sweeps its lower star.
-            self.item_of[h] = it;
+            self.item_of[h] = it + 1;
             if last == NIL {
                 first = it;
             } else {
@@ -228,8 +239,8 @@ impl<'a> Sweep<'a> {
 
     /// The items of `v`'s lower star edges in run `run`, counter-clockwise.
     fn lower_items(&self, v: u32, run: Run) -> Vec<u32> {
-        let base = self.s.link_start[v as usize] as usize;
-        let d = self.s.neighbours(v).len();
+        let base = self.link_start[v as usize] as usize;
+        let d = self.ring(v).len();
         (0..run.len)
             .map(|j| self.lower_item(v, base + (run.start + j) % d))
             .collect()
@@ -241,16 +252,13 @@ impl<'a> Sweep<'a> {
     /// costs less than a twin array (4 bytes per half-edge, read at random) would.
     #[inline]
     fn lower_item(&self, v: u32, h: usize) -> u32 {
-        let w = self.s.link[h] as usize;
-        let (a, b) = (
-            self.s.link_start[w] as usize,
-            self.s.link_start[w + 1] as usize,
-        );
-        let k = self.s.link[a..b]
+        let w = self.link[h] as usize;
+        let (a, b) = (self.link_start[w] as usize, self.link_start[w + 1] as usize);
+        let k = self.link[a..b]
             .iter()
             .position(|&x| x == v)
             .expect("a closed manifold surface has both half-edges of each edge");
-        self.item_of[a + k]
+        self.item_of[a + k].wrapping_sub(1)
     }
 
     /// Relabels the cycle through `start` with `contour`; returns its length.
@@ -302,10 +310,10 @@ impl<'a> Sweep<'a> {
                     "star edges are consecutive"
                 );
             }
-            let base = self.s.link_start[v as usize] as usize;
-            let d = self.s.neighbours(v).len();
-            let first = self.s.link[base + run.start];
-            let last = self.s.link[base + (run.start + run.len - 1) % d];
+            let base = self.link_start[v as usize] as usize;
+            let d = self.ring(v).len();
+            let first = self.link[base + run.start];
+            let last = self.link[base + (run.start + run.len - 1) % d];
             let (s, e) = (self.items[start as usize], self.items[end as usize]);
             debug_assert!(
                 s.lower == first && s.upper != v,
@@ -316,7 +324,7 @@ impl<'a> Sweep<'a> {
     }
 
     fn step(&mut self, v: u32) {
-        let nb = self.s.neighbours(v);
+        let nb = self.ring(v);
         let d = nb.len();
         let rv = self.rank[v as usize];
         if d <= 64 {
@@ -406,8 +414,8 @@ impl<'a> Sweep<'a> {
     }
 
     fn regular(&mut self, v: u32, low: Run, up: Run) {
-        let base = self.s.link_start[v as usize] as usize;
-        let d = self.s.neighbours(v).len();
+        let base = self.link_start[v as usize] as usize;
+        let d = self.ring(v).len();
         let item_at = |j: usize| self.lower_item(v, base + (low.start + j) % d);
         let first = item_at(0);
         let last = item_at(low.len - 1);

@@ -207,8 +207,8 @@ impl Store {
         let mut a = self.with_capacity(n);
         match &mut a.data {
             Data::Heap(v) => v.resize(n, T::zeroed()),
-            // A new file reads as zeros.
-            Data::File { .. } => {}
+            // A new file or anonymous map reads as zeros.
+            Data::File { .. } | Data::Anon(_) => {}
         }
         a.len = n;
         a
@@ -350,7 +350,36 @@ pub struct Array<T: Pod> {
 
 enum Data<T> {
     Heap(Vec<T>),
-    File { file: File, map: memmap2::MmapMut },
+    /// A large heap array: an anonymous map in huge pages (see [`huge_map`]).
+    Anon(memmap2::MmapMut),
+    File {
+        file: File,
+        map: memmap2::MmapMut,
+    },
+}
+
+/// Heap arrays of at least this many bytes are anonymous maps in huge pages.
+const HUGE_ARRAY: u64 = 8 << 20;
+
+/// A zeroed anonymous map of `bytes` bytes that asks for transparent huge pages, when `bytes`
+/// is at least [`HUGE_ARRAY`] and the map can be made.
+///
+/// The large arrays are read and written at random (the rotation system, the sweep's items,
+/// the union-finds): in 4 KiB pages nearly every such access misses the TLB, and the first
+/// touch of each page is a page fault. With 2 MiB pages the system time of the
+/// 20M-triangle Reeb stage fell from 2.2 s to 0.9 s and its CPU time by about a tenth. A
+/// fresh map reads as zeros, so zeroed arrays need no pass.
+fn huge_map(bytes: u64) -> Option<memmap2::MmapMut> {
+    if bytes < HUGE_ARRAY {
+        return None;
+    }
+    let map = memmap2::MmapMut::map_anon(usize::try_from(bytes).ok()?).ok()?;
+    #[cfg(target_os = "linux")]
+    {
+        // Only a hint: without it (or where THP is off) the map works in small pages.
+        let _ = map.advise(memmap2::Advice::HugePage);
+    }
+    Some(map)
 }
 
 impl<T: Pod> Array<T> {
@@ -358,7 +387,7 @@ impl<T: Pod> Array<T> {
     pub fn capacity(&self) -> usize {
         match &self.data {
             Data::Heap(v) => v.capacity(),
-            Data::File { map, .. } => map.len() / std::mem::size_of::<T>().max(1),
+            Data::File { map, .. } | Data::Anon(map) => map.len() / std::mem::size_of::<T>().max(1),
         }
     }
 
@@ -397,6 +426,13 @@ impl<T: Pod> Array<T> {
         match &mut self.data {
             Data::Heap(v) => {
                 if self.store.take_heap(new_bytes) {
+                    if let Some(mut map) = huge_map(new_bytes) {
+                        map[..v.len() * size].copy_from_slice(bytemuck::cast_slice(v));
+                        self.store.give_heap(self.charged);
+                        self.charged = new_bytes;
+                        self.data = Data::Anon(map);
+                        return;
+                    }
                     v.reserve_exact(cap - v.len());
                     self.store.give_heap(self.charged);
                     self.charged = new_bytes;
@@ -417,6 +453,39 @@ impl<T: Pod> Array<T> {
                         self.charged = new_bytes;
                     }
                 }
+            }
+            Data::Anon(map) => {
+                let used = self.len * size;
+                if self.store.take_heap(new_bytes) {
+                    if let Some(mut bigger) = huge_map(new_bytes) {
+                        bigger[..used].copy_from_slice(&map[..used]);
+                        *map = bigger;
+                    } else {
+                        let mut v: Vec<T> = Vec::with_capacity(cap);
+                        v.extend_from_slice(bytemuck::cast_slice(&map[..used]));
+                        self.data = Data::Heap(v);
+                    }
+                    self.store.give_heap(self.charged);
+                    self.charged = new_bytes;
+                    return;
+                }
+                let (file, mut spilled) = match self.store.spill_file(new_bytes) {
+                    Some(x) => x,
+                    None => {
+                        // No file could be made: stay on the heap (counted as a fallback).
+                        self.store.take_heap_unchecked(new_bytes);
+                        let mut v: Vec<T> = Vec::with_capacity(cap);
+                        v.extend_from_slice(bytemuck::cast_slice(&map[..used]));
+                        self.store.give_heap(self.charged);
+                        self.charged = new_bytes;
+                        self.data = Data::Heap(v);
+                        return;
+                    }
+                };
+                spilled[..used].copy_from_slice(&map[..used]);
+                self.store.give_heap(self.charged);
+                self.charged = 0;
+                self.data = Data::File { file, map: spilled };
             }
             Data::File { file, map } => {
                 let old_bytes = map.len() as u64;
@@ -466,19 +535,23 @@ impl<T: Pod> Array<T> {
     /// Appends a record.
     #[inline]
     pub fn push(&mut self, x: T) {
-        if let Data::Heap(v) = &mut self.data {
-            if v.len() < v.capacity() {
-                v.push(x);
-                self.len += 1;
-                return;
+        let size = std::mem::size_of::<T>();
+        match &mut self.data {
+            Data::Heap(v) if v.len() < v.capacity() => v.push(x),
+            Data::File { map, .. } | Data::Anon(map) if (self.len + 1) * size <= map.len() => {
+                map[self.len * size..(self.len + 1) * size].copy_from_slice(bytemuck::bytes_of(&x));
             }
+            _ => return self.push_growing(x),
         }
-        if self.len == self.capacity() {
-            self.reserve(1);
-        }
+        self.len += 1;
+    }
+
+    #[cold]
+    fn push_growing(&mut self, x: T) {
+        self.reserve(1);
         match &mut self.data {
             Data::Heap(v) => v.push(x),
-            Data::File { map, .. } => {
+            Data::File { map, .. } | Data::Anon(map) => {
                 let size = std::mem::size_of::<T>();
                 map[self.len * size..(self.len + 1) * size].copy_from_slice(bytemuck::bytes_of(&x));
             }
@@ -491,7 +564,7 @@ impl<T: Pod> Array<T> {
         self.reserve(xs.len());
         match &mut self.data {
             Data::Heap(v) => v.extend_from_slice(xs),
-            Data::File { map, .. } => {
+            Data::File { map, .. } | Data::Anon(map) => {
                 let size = std::mem::size_of::<T>();
                 map[self.len * size..(self.len + xs.len()) * size]
                     .copy_from_slice(bytemuck::cast_slice(xs));
@@ -529,7 +602,7 @@ impl<T: Pod> Array<T> {
                 self.store.give_heap(std::mem::take(&mut self.charged));
                 v
             }
-            d @ Data::File { .. } => {
+            d @ (Data::File { .. } | Data::Anon(_)) => {
                 self.data = d;
                 self.to_vec()
             }
@@ -547,7 +620,7 @@ impl Store {
 impl<T: Pod> Drop for Array<T> {
     fn drop(&mut self) {
         match &self.data {
-            Data::Heap(_) => self.store.give_heap(self.charged),
+            Data::Heap(_) | Data::Anon(_) => self.store.give_heap(self.charged),
             Data::File { .. } => self.release_file(),
         }
     }
@@ -559,7 +632,7 @@ impl<T: Pod> Deref for Array<T> {
     fn deref(&self) -> &[T] {
         match &self.data {
             Data::Heap(v) => v,
-            Data::File { map, .. } => {
+            Data::File { map, .. } | Data::Anon(map) => {
                 bytemuck::cast_slice(&map[..self.len * std::mem::size_of::<T>()])
             }
         }
@@ -571,7 +644,7 @@ impl<T: Pod> DerefMut for Array<T> {
     fn deref_mut(&mut self) -> &mut [T] {
         match &mut self.data {
             Data::Heap(v) => v,
-            Data::File { map, .. } => {
+            Data::File { map, .. } | Data::Anon(map) => {
                 bytemuck::cast_slice_mut(&mut map[..self.len * std::mem::size_of::<T>()])
             }
         }

@@ -18,6 +18,12 @@
 //! component is closed, manifold and consistently oriented. Only when that check fails does
 //! the extraction fall back to the general path: a sort of all edges, which names the first
 //! boundary or non-manifold edge, and a parity union-find that re-orients faces.
+//!
+//! [`Surface::extract_all`] builds every component at once and in sweep positions from the
+//! start (the faces bucketed by the height of their lowest vertex, the components found from
+//! the rings in sweep order): on a 20M-triangle mesh, where the file's order and the sweep's
+//! are unrelated, that keeps the writes within a moving window instead of one cache miss per
+//! half-edge.
 
 use crate::error::{Element, Error, Position, Result};
 use crate::mesh::{Mesh, VertexId};
@@ -127,13 +133,12 @@ impl Surface {
     }
 
     /// Every component of `mesh` at once, each as [`Surface::extract_ordered`] gives it (in
-    /// component order).
+    /// component order, as `labels` numbers them).
     ///
-    /// The rotation system is built once for the whole mesh in input ids, where the faces of
-    /// a file mostly name nearby vertices, so its writes stay local; each component then
-    /// gathers its rings in sweep order. Only when the mesh is not closed, manifold and
-    /// consistently oriented everywhere does it fall back to [`Surface::extract_ordered`]
-    /// per component (which names the offending element or re-orients).
+    /// When the mesh is closed, manifold and consistently oriented everywhere, the surfaces
+    /// are built in sweep order directly, for all components in one pass over each array
+    /// (`labels` is then not read); otherwise [`Surface::extract_ordered`] extracts each
+    /// component (and names the offending element or re-orients).
     ///
     /// # Errors
     /// As [`Surface::extract`], for the first offending component.
@@ -143,108 +148,35 @@ impl Surface {
         path: &std::path::Path,
         direction: [f64; 3],
     ) -> Result<Vec<Surface>> {
-        let store = mesh.positions.store().clone();
-        let nv = mesh.positions.len();
-        let links = {
-            let kept: Array<[u32; 3]> = store.collect(
-                mesh.triangles
-                    .iter()
-                    .filter(|t| labels.of_triangle(t).is_some())
-                    .copied(),
-            );
-            rotation_system(&store, nv, &kept, true)
-        };
-        let Ok((old_start, old_link)) = links else {
-            return (0..labels.count)
+        match extract_all_consistent(mesh, direction) {
+            Some(surfaces) => Ok(surfaces),
+            None => (0..labels.count)
                 .map(|c| Surface::extract_ordered(mesh, labels, c, path, direction))
-                .collect();
-        };
-        // Sweep order within each component: one sort of (component, height, id).
-        let d = direction;
-        let height = |p: &[f64; 3]| p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
-        let keys: Array<[u64; 3]> = store.collect((0..nv).filter_map(|v| {
-            let c = labels.of_vertex[v];
-            (c != u32::MAX).then(|| [c as u64, height_key(height(&mesh.positions[v])), v as u64])
-        }));
-        let keys = sort::sort_records(keys, store.run_bytes());
-        let mut local: Array<u32> = store.filled(nv, u32::MAX);
-        let mut ranges = vec![0usize; labels.count as usize + 1];
-        for (i, k) in keys.iter().enumerate() {
-            ranges[k[0] as usize + 1] = i + 1;
+                .collect(),
         }
-        for c in 0..labels.count as usize {
-            ranges[c + 1] = ranges[c + 1].max(ranges[c]);
-        }
-        for c in 0..labels.count as usize {
-            for i in ranges[c]..ranges[c + 1] {
-                local[keys[i][2] as usize] = (i - ranges[c]) as u32;
+    }
+
+    /// [`Surface::extract_all_ordered`] with the components of [`crate::topology::components`],
+    /// which are only labelled when the general path needs them: on a closed, manifold,
+    /// consistently oriented mesh the components come out of the rings in sweep order, at a
+    /// fraction of the cost of a union-find over the faces in input order.
+    ///
+    /// # Errors
+    /// As [`Surface::extract`], for the first offending component.
+    pub fn extract_all(
+        mesh: &Mesh,
+        path: &std::path::Path,
+        direction: [f64; 3],
+    ) -> Result<Vec<Surface>> {
+        match extract_all_consistent(mesh, direction) {
+            Some(surfaces) => Ok(surfaces),
+            None => {
+                let labels = crate::topology::components(mesh);
+                (0..labels.count)
+                    .map(|c| Surface::extract_ordered(mesh, &labels, c, path, direction))
+                    .collect()
             }
         }
-        // Rings and positions scattered in input order, for all components in one pass: the
-        // reads (rings, positions, the new ids of neighbours) stay local because files list
-        // nearby vertices together, and scattered writes do not stall as scattered reads do.
-        let ncomp = labels.count as usize;
-        let size = |c: usize| ranges[c + 1] - ranges[c];
-        let mut positions: Vec<Array<[f64; 3]>> =
-            (0..ncomp).map(|c| store.zeroed(size(c))).collect();
-        let mut starts: Vec<Array<u32>> = (0..ncomp).map(|c| store.zeroed(size(c) + 1)).collect();
-        for g in 0..nv {
-            let c = labels.of_vertex[g];
-            if c != u32::MAX {
-                let (c, i) = (c as usize, local[g] as usize);
-                positions[c][i] = mesh.positions[g];
-                starts[c][i + 1] = old_start[g + 1] - old_start[g];
-            }
-        }
-        for st in starts.iter_mut() {
-            for i in 1..st.len() {
-                st[i] += st[i - 1];
-            }
-        }
-        let mut links: Vec<Array<u32>> = starts
-            .iter()
-            .map(|st| store.zeroed(st[st.len() - 1] as usize))
-            .collect();
-        for g in 0..nv {
-            let c = labels.of_vertex[g];
-            if c != u32::MAX {
-                let c = c as usize;
-                let at = starts[c][local[g] as usize] as usize;
-                let (a, b) = (old_start[g] as usize, old_start[g + 1] as usize);
-                for (k, &w) in old_link[a..b].iter().enumerate() {
-                    links[c][at + k] = local[w as usize];
-                }
-            }
-        }
-        drop((old_start, old_link, local));
-        let mut out = Vec::with_capacity(ncomp);
-        let parts = positions.into_iter().zip(starts).zip(links);
-        for (c, ((positions, link_start), mut link)) in parts.enumerate() {
-            let global: Array<VertexId> = store.from_fn(size(c), |i| keys[ranges[c] + i][2] as u32);
-            let n = global.len();
-            // Each face once, from its smallest vertex, counter-clockwise as the ring says.
-            let mut triangles: Array<[u32; 3]> = store.with_capacity(link.len() / 3);
-            for v in 0..n as u32 {
-                let ring =
-                    &link[link_start[v as usize] as usize..link_start[v as usize + 1] as usize];
-                for k in 0..ring.len() {
-                    let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
-                    if v < a && v < b {
-                        triangles.push([v, a, b]);
-                    }
-                }
-            }
-            orient_outward(&positions, &mut triangles, &link_start, &mut link);
-            out.push(Surface {
-                global,
-                positions,
-                triangles,
-                link_start,
-                link,
-                reoriented_faces: 0,
-            });
-        }
-        Ok(out)
     }
 
     fn build(
@@ -290,11 +222,11 @@ impl Surface {
 
         let n = positions.len();
         let mut reoriented = 0u64;
-        let (link_start, mut link) = match rotation_system(&store, n, &triangles, false) {
+        let (link_start, mut link) = match rotation_system(&store, n, &triangles) {
             Ok(r) => r,
             Err(_) => {
                 reoriented = orient(&mut triangles, component, &bad, &name)?;
-                match rotation_system(&store, n, &triangles, false) {
+                match rotation_system(&store, n, &triangles) {
                     Ok(r) => r,
                     Err(v) => {
                         return Err(bad(
@@ -316,6 +248,327 @@ impl Surface {
             reoriented_faces: reoriented,
         })
     }
+}
+
+/// [`Surface::extract_all_ordered`] when every component is closed, manifold and consistently
+/// oriented, with the components found on the way; `None` when one is not (the caller then
+/// takes the general path, which names the offending element or re-orients).
+///
+/// Everything is built in sweep positions straight away, so that the large arrays are written
+/// front to back or within a window that moves up with the sweep: one sweep order for all
+/// vertices (a radix sort of (height, id)), whose restriction to a component is that
+/// component's order; the faces bucketed by the block of their lowest vertex; the
+/// rotation-system pairs of each bucket, whose vertices all lie within a level set's width of
+/// the block; the rings, chained vertex by vertex; the components, by a union-find over the
+/// rings in sweep order. Scattering into sweep order from the input order instead costs a
+/// cache miss per half-edge on a 20M-triangle mesh, and a union-find in input order one per
+/// face.
+fn extract_all_consistent(mesh: &Mesh, direction: [f64; 3]) -> Option<Vec<Surface>> {
+    let store = mesh.positions.store().clone();
+    let (points, triangles): (&[[f64; 3]], &[[u32; 3]]) = (&mesh.positions, &mesh.triangles);
+    let nv = points.len();
+    let proper = |t: &[u32; 3]| t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
+    // Degrees in input ids, where a face's vertices are near each other in memory; a vertex
+    // of no (non-degenerate) face has none and is left out.
+    let mut degree: Array<u32> = store.zeroed(nv);
+    {
+        let degree: &mut [u32] = &mut degree;
+        for t in triangles.iter().filter(|t| proper(t)) {
+            for &v in t {
+                degree[v as usize] += 1;
+            }
+        }
+    }
+    let d = direction;
+    let height = |p: &[f64; 3]| p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
+    let keys: Array<[u64; 2]> = store.collect(
+        (0..nv)
+            .filter(|&v| degree[v] > 0)
+            .map(|v| [height_key(height(&points[v])), v as u64]),
+    );
+    // Made in increasing id, so a stable sort by height breaks ties by id.
+    let keys = if keys.len() as u64 * 16 <= store.run_bytes() {
+        sort::radix_sort_by_first(keys)
+    } else {
+        sort::sort_records(keys, store.run_bytes())
+    };
+    let n = keys.len();
+    let order: Array<u32> = store.from_fn(n, |i| keys[i][1] as u32);
+    drop(keys);
+    let mut rank: Array<u32> = store.filled(nv, u32::MAX);
+    let mut link_start: Array<u32> = store.zeroed(n + 1);
+    {
+        let (rank, start): (&mut [u32], &mut [u32]) = (&mut rank, &mut link_start);
+        for (i, &v) in order.iter().enumerate() {
+            rank[v as usize] = i as u32;
+            start[i + 1] = start[i] + degree[v as usize];
+        }
+    }
+    drop(degree);
+
+    // Faces in sweep positions, bucketed by the block of their lowest vertex.
+    const BLOCK: u32 = 14;
+    let faces = {
+        let rank: &[u32] = &rank;
+        let swept = |t: &[u32; 3]| t.map(|v| rank[v as usize]);
+        let block = |s: &[u32; 3]| (s[0].min(s[1]).min(s[2]) >> BLOCK) as usize;
+        let nblocks = (n >> BLOCK) + 1;
+        let mut bucket = vec![0usize; nblocks + 1];
+        for t in triangles.iter().filter(|t| proper(t)) {
+            bucket[block(&swept(t)) + 1] += 1;
+        }
+        for b in 0..nblocks {
+            bucket[b + 1] += bucket[b];
+        }
+        let mut faces: Array<[u32; 3]> = store.zeroed(bucket[nblocks]);
+        let out: &mut [[u32; 3]] = &mut faces;
+        for t in triangles.iter().filter(|t| proper(t)) {
+            let s = swept(t);
+            let at = &mut bucket[block(&s)];
+            out[*at] = s;
+            *at += 1;
+        }
+        faces
+    };
+
+    // (from, to) successor pairs per vertex, from << 32 | to: face (a, b, c) says that
+    // around a, b is followed by c. Then chained into rings.
+    let start: &[u32] = &link_start;
+    let mut pairs: Array<u64> = store.zeroed(start[n] as usize);
+    {
+        let pairs: &mut [u64] = &mut pairs;
+        let mut fill: Array<u32> = store.from_fn(n, |i| start[i]);
+        let fill: &mut [u32] = &mut fill;
+        for s in faces.iter() {
+            for k in 0..3 {
+                let v = s[k] as usize;
+                pairs[fill[v] as usize] = (s[(k + 1) % 3] as u64) << 32 | s[(k + 2) % 3] as u64;
+                fill[v] += 1;
+            }
+        }
+    }
+    drop(faces);
+    let mut link: Array<u32> = store.zeroed(pairs.len());
+    {
+        let (ring_out, order): (&mut [u32], &[u32]) = (&mut link, &order);
+        for v in 0..n {
+            let range = start[v] as usize..start[v + 1] as usize;
+            chain(&mut pairs[range.clone()], order, &mut ring_out[range])?;
+        }
+    }
+    drop(pairs);
+    let mut positions: Array<[f64; 3]> = store.zeroed(n);
+    {
+        let out: &mut [[f64; 3]] = &mut positions;
+        for (g, &i) in rank.iter().enumerate() {
+            if i != u32::MAX {
+                out[i as usize] = points[g];
+            }
+        }
+    }
+    let (count, comp) = components_in_sweep_order(&store, triangles, &rank, &link_start, &link);
+    drop(rank);
+
+    let parts: Vec<Parts> = if count == 1 {
+        drop(comp);
+        vec![(order, positions, link_start, link)]
+    } else {
+        split_components(&store, count, &comp, &order, &positions, &link_start, &link)
+    };
+    let mut out = Vec::with_capacity(parts.len());
+    for (global, positions, link_start, mut link) in parts {
+        let n = global.len();
+        // Each face once, from its smallest vertex, counter-clockwise as the ring says.
+        let mut triangles: Array<[u32; 3]> = store.with_capacity(link.len() / 3);
+        {
+            let (start, ring_of): (&[u32], &[u32]) = (&link_start, &link);
+            for v in 0..n as u32 {
+                let ring = &ring_of[start[v as usize] as usize..start[v as usize + 1] as usize];
+                for k in 0..ring.len() {
+                    let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+                    if v < a && v < b {
+                        triangles.push([v, a, b]);
+                    }
+                }
+            }
+        }
+        orient_outward(&positions, &mut triangles, &link_start, &mut link);
+        out.push(Surface {
+            global,
+            positions,
+            triangles,
+            link_start,
+            link,
+            reoriented_faces: 0,
+        });
+    }
+    Some(out)
+}
+
+/// Chains the successor pairs `from << 32 | to` of one vertex into its ring, starting at the
+/// neighbour of smallest input id (`order` gives it), as the rotation system of the input ids
+/// has it: the faces and the sweep's first items then come out as they always have. `None`
+/// when the pairs are not one cycle in which each neighbour comes once (a boundary, a
+/// non-manifold edge or vertex, or faces oriented against each other).
+#[inline]
+fn chain(group: &mut [u64], order: &[u32], ring: &mut [u32]) -> Option<()> {
+    let d = group.len();
+    let from = |p: u64| (p >> 32) as u32;
+    let start = group
+        .iter()
+        .map(|&p| from(p))
+        .min_by_key(|&w| order[w as usize])?;
+    // The successor of x: a scan without branches for small rings, a search otherwise. Which
+    // of two equal `from`s a scan finds does not matter: a repeated `from` makes the chain
+    // come back to an earlier neighbour before `d` steps, or never, and fail either way.
+    const SMALL: usize = 16;
+    let mut small = [u64::MAX; SMALL];
+    if d <= SMALL {
+        small[..d].copy_from_slice(group);
+    } else {
+        group.sort_unstable();
+    }
+    let successor = |x: u32| -> Option<u32> {
+        if d <= SMALL {
+            let mut found = u64::MAX;
+            for &p in &small[..d] {
+                if from(p) == x {
+                    found = p;
+                }
+            }
+            (found != u64::MAX).then_some(found as u32)
+        } else {
+            let i = group.partition_point(|&p| from(p) < x);
+            group.get(i).filter(|&&p| from(p) == x).map(|&p| p as u32)
+        }
+    };
+    let mut x = start;
+    for (k, slot) in ring.iter_mut().enumerate() {
+        *slot = x;
+        x = successor(x)?;
+        // Back at the start before all d faces were passed: several cycles (or a repeated
+        // neighbour); not back after d: no cycle through the start.
+        if (x == start) != (k + 1 == d) {
+            return None;
+        }
+    }
+    Some(())
+}
+
+/// The components of the rings in sweep positions: their number, and each vertex's, numbered
+/// in the order of each component's first face in `triangles` (as
+/// [`crate::topology::components`] numbers them).
+///
+/// A union-find that joins each vertex to its lower neighbours in sweep order, where those
+/// were met recently and their sets' roots are at hand.
+fn components_in_sweep_order(
+    store: &Store,
+    triangles: &[[u32; 3]],
+    rank: &[u32],
+    link_start: &[u32],
+    link: &[u32],
+) -> (u32, Array<u32>) {
+    let n = link_start.len() - 1;
+    let mut sets: Array<u32> = store.from_fn(n, |i| i as u32);
+    let parent: &mut [u32] = &mut sets;
+    // Roots are the lowest vertices of their sets, so parents only point down.
+    let find = |parent: &mut [u32], mut x: u32| {
+        while parent[x as usize] != x {
+            let grand = parent[parent[x as usize] as usize];
+            parent[x as usize] = grand;
+            x = grand;
+        }
+        x
+    };
+    for v in 0..n {
+        // Higher vertices have not been joined yet: v is alone until here.
+        let mut root = v as u32;
+        for &w in &link[link_start[v] as usize..link_start[v + 1] as usize] {
+            if (w as usize) < v {
+                let r = find(parent, w);
+                if r != root {
+                    let (lo, hi) = (r.min(root), r.max(root));
+                    parent[hi as usize] = lo;
+                    root = lo;
+                }
+            }
+        }
+    }
+    // Every parent is below its vertex, so one pass up gives every vertex its root.
+    let mut count = 0u32;
+    for i in 0..n {
+        parent[i] = parent[parent[i] as usize];
+        count += (parent[i] == i as u32) as u32;
+    }
+    if count > 1 {
+        let mut label: Array<u32> = store.filled(n, u32::MAX);
+        let mut next = 0;
+        for t in triangles {
+            if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                let r = parent[rank[t[0] as usize] as usize] as usize;
+                if label[r] == u32::MAX {
+                    label[r] = next;
+                    next += 1;
+                    if next == count {
+                        break;
+                    }
+                }
+            }
+        }
+        for p in parent.iter_mut() {
+            *p = label[*p as usize];
+        }
+    }
+    (count, sets)
+}
+
+/// One component's input ids, positions, ring offsets and rings.
+type Parts = (Array<VertexId>, Array<[f64; 3]>, Array<u32>, Array<u32>);
+
+/// Splits arrays in the sweep positions of all vertices into each component's, in local ids
+/// (the position among the component's vertices): every array is read front to back and each
+/// component's is written front to back.
+fn split_components(
+    store: &Store,
+    count: u32,
+    comp: &[u32],
+    order: &[u32],
+    positions: &[[f64; 3]],
+    link_start: &[u32],
+    link: &[u32],
+) -> Vec<Parts> {
+    let ncomp = count as usize;
+    let mut local: Array<u32> = store.zeroed(order.len());
+    let (mut sizes, mut half_edges) = (vec![0usize; ncomp], vec![0usize; ncomp]);
+    for i in 0..order.len() {
+        let c = comp[i] as usize;
+        local[i] = sizes[c] as u32;
+        sizes[c] += 1;
+        half_edges[c] += (link_start[i + 1] - link_start[i]) as usize;
+    }
+    let mut parts: Vec<Parts> = (0..ncomp)
+        .map(|c| {
+            let mut start: Array<u32> = store.with_capacity(sizes[c] + 1);
+            start.push(0);
+            (
+                store.with_capacity(sizes[c]),
+                store.with_capacity(sizes[c]),
+                start,
+                store.with_capacity(half_edges[c]),
+            )
+        })
+        .collect();
+    let local: &[u32] = &local;
+    for i in 0..order.len() {
+        let (global, pos, start, ring) = &mut parts[comp[i] as usize];
+        global.push(order[i]);
+        pos.push(positions[i]);
+        for &w in &link[link_start[i] as usize..link_start[i + 1] as usize] {
+            ring.push(local[w as usize]);
+        }
+        start.push(ring.len() as u32);
+    }
+    parts
 }
 
 /// Flips the surface when its faces point inward (a negative enclosed volume): every face,
@@ -352,7 +605,6 @@ fn rotation_system(
     store: &Store,
     n: usize,
     triangles: &[[u32; 3]],
-    allow_unused: bool,
 ) -> std::result::Result<(Array<u32>, Array<u32>), u32> {
     let mut link_start: Array<u32> = store.zeroed(n + 1);
     for t in triangles {
@@ -382,9 +634,6 @@ fn rotation_system(
         group.sort_unstable();
         let d = group.len();
         if d == 0 {
-            if allow_unused {
-                continue;
-            }
             return Err(v as u32);
         }
         let start = group[0][0];
@@ -511,6 +760,82 @@ mod tests {
                 assert!(s.neighbours(w).contains(&v));
             }
         }
+    }
+
+    /// Two outward tetrahedra and a vertex of no face; the second tetrahedron's first face
+    /// comes first in the file, so it is component 0.
+    fn two_tetrahedra() -> Mesh {
+        let mut positions = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [9.0, 9.0, 9.0],
+        ];
+        positions.extend([
+            [5.0, 0.0, 0.0],
+            [6.0, 0.0, 0.0],
+            [5.0, 1.0, 0.0],
+            [5.0, 0.0, 1.0],
+        ]);
+        let t = |o: u32| {
+            [
+                [o, o + 2, o + 1],
+                [o, o + 1, o + 3],
+                [o + 1, o + 2, o + 3],
+                [o, o + 3, o + 2],
+            ]
+        };
+        let (a, b) = (t(0), t(5));
+        Mesh {
+            positions: positions.into(),
+            triangles: vec![b[0], a[0], a[1], a[2], b[1], a[3], b[2], [4, 4, 1], b[3]].into(),
+            polygons: 9,
+        }
+    }
+
+    #[test]
+    fn all_components_at_once_are_the_components_one_by_one() {
+        let mesh = two_tetrahedra();
+        let all = Surface::extract_all(&mesh, "t".as_ref(), [0.3, 0.5, 0.8]).unwrap();
+        assert_eq!(all.len(), 2);
+        // Component 0 holds the first face's vertices (5..9); the unused vertex 4 is nowhere.
+        let mut g0: Vec<u32> = all[0].global.to_vec();
+        g0.sort_unstable();
+        assert_eq!(g0, [5, 6, 7, 8]);
+        assert!(all.iter().all(|s| !s.global.contains(&4)));
+        let labels = crate::topology::components(&mesh);
+        for (c, s) in all.iter().enumerate() {
+            // Local ids in height order: the heights do not decrease.
+            let h: Vec<f64> = s
+                .positions
+                .iter()
+                .map(|p| 0.3 * p[0] + 0.5 * p[1] + 0.8 * p[2])
+                .collect();
+            assert!(h.windows(2).all(|w| w[0] <= w[1]), "{h:?}");
+            let one =
+                Surface::extract_ordered(&mesh, &labels, c as u32, "t".as_ref(), [0.3, 0.5, 0.8])
+                    .unwrap();
+            assert_eq!(s.global, one.global);
+            assert_eq!(s.positions, one.positions);
+            assert_eq!(s.link_start, one.link_start);
+            assert_eq!(s.genus(), 0);
+            // The same cyclic rings (the general path may start them elsewhere).
+            for v in 0..4u32 {
+                let (a, b) = (s.neighbours(v), one.neighbours(v));
+                let k = b.iter().position(|&x| x == a[0]).unwrap();
+                let turned: Vec<u32> = b[k..].iter().chain(&b[..k]).copied().collect();
+                assert_eq!(a, &turned[..]);
+            }
+        }
+    }
+
+    #[test]
+    fn all_at_once_refuses_an_open_surface_as_one_by_one_does() {
+        let mut mesh = two_tetrahedra();
+        mesh.triangles.pop();
+        let e = Surface::extract_all(&mesh, "t".as_ref(), [0.3, 0.5, 0.8]).unwrap_err();
+        assert!(e.to_string().contains("boundary"), "{e}");
     }
 
     #[test]

@@ -53,6 +53,30 @@ fn status_bytes(field: &str) -> u64 {
         .map_or(0, |kb| kb * 1024)
 }
 
+/// CPU time (user + system) of this process so far in seconds: the sum of its threads' run
+/// times from /proc/self/task/*/schedstat (nanoseconds; Linux), or the clock ticks of
+/// /proc/self/stat where schedstat is unavailable; 0 elsewhere. On a shared machine, CPU time
+/// is what a stage costs; wall time also counts the waits for a core.
+fn cpu_seconds() -> f64 {
+    let from_tasks = std::fs::read_dir("/proc/self/task").ok().and_then(|dir| {
+        let mut ns = 0u64;
+        for task in dir.flatten() {
+            let text = std::fs::read_to_string(task.path().join("schedstat")).ok()?;
+            ns += text.split_whitespace().next()?.parse::<u64>().ok()?;
+        }
+        Some(ns as f64 * 1e-9)
+    });
+    from_tasks.unwrap_or_else(|| {
+        let text = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+        // After the parenthesised command name come fields 3, 4, ...; utime and stime are
+        // fields 14 and 15, in ticks of (nearly always) 1/100 s.
+        let rest = text.rsplit_once(')').map_or("", |(_, r)| r);
+        let f: Vec<&str> = rest.split_whitespace().collect();
+        let tick = |i: usize| f.get(i).and_then(|x| x.parse::<u64>().ok()).unwrap_or(0);
+        (tick(11) + tick(12)) as f64 / 100.0
+    })
+}
+
 fn mib(b: u64) -> f64 {
     b as f64 / (1024.0 * 1024.0)
 }
@@ -131,37 +155,39 @@ fn info(file: &std::path::Path) -> hantun::Result<()> {
 
 fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     use hantun::{loops, reeb, topology};
-    let start = Instant::now();
-    let mut t = Instant::now();
+    let (start, cpu_start) = (Instant::now(), cpu_seconds());
+    let (mut t, mut cpu) = (Instant::now(), cpu_start);
     let mut lap = |what: &str, n: f64| {
         let s = t.elapsed().as_secs_f64();
-        println!("{what:<28} {s:>8.3} s  {:>7.2} M triangles/s", n / s / 1e6);
-        t = Instant::now();
+        let c = cpu_seconds() - cpu;
+        println!(
+            "{what:<28} {s:>8.3} s  {:>7.2} M triangles/s  cpu {c:>8.3} s  {:>7.2} M triangles/s",
+            n / s / 1e6,
+            n / c / 1e6
+        );
+        (t, cpu) = (Instant::now(), cpu_seconds());
     };
     let mesh = hantun::input::read_mesh(file)?;
     let f = mesh.triangles.len() as f64;
     lap("read", f);
-    let labels = topology::components(&mesh);
-    lap("components", f);
-    let surface = topology::surface::Surface::extract_all_ordered(
-        &mesh,
-        &labels,
-        file,
-        reeb::DEFAULT_DIRECTION,
-    )?
-    .swap_remove(0);
+    // The pipeline's path: the components come out of the surface extraction (a separate
+    // union-find only when the mesh needs the general path).
+    let surface = topology::surface::Surface::extract_all(&mesh, file, reeb::DEFAULT_DIRECTION)?
+        .swap_remove(0);
     drop(mesh);
-    lap("height sort + surface", f);
+    lap("components + sort + surface", f);
     // Local ids are sweep positions.
     let order: Vec<u32> = (0..surface.vertex_count() as u32).collect();
     let rank = order.clone();
     let (graph, stats, _) = reeb::sweep::run(&surface, &order, &rank, None);
     lap("step 1: sweep (Reeb graph)", f);
     let reeb_stage = start.elapsed().as_secs_f64();
+    let reeb_cpu = cpu_seconds() - cpu_start;
     println!(
-        "{:<28} {reeb_stage:>8.3} s  {:>7.2} M triangles/s  (read to Reeb graph, {} threads)",
+        "{:<28} {reeb_stage:>8.3} s  {:>7.2} M triangles/s  cpu {reeb_cpu:>8.3} s  {:>7.2} M triangles/s  (read to Reeb graph, {} threads)",
         "reeb stage",
         f / reeb_stage / 1e6,
+        f / reeb_cpu / 1e6,
         rayon::current_num_threads()
     );
     lap("(report)", 0.0);
