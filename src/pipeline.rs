@@ -102,7 +102,6 @@ pub fn find_loops_observed(
 ) -> Result<LoopsFile> {
     let dir = direction(options)?;
     observer.begin(Phase::Surface, mesh.triangles.len() as u64);
-    let labels = topology::components(mesh);
     let mut warnings = Vec::new();
     let degenerate = mesh
         .triangles
@@ -118,7 +117,7 @@ pub fn find_loops_observed(
     // before any work is done. A closed mesh passes at once; only a failure pays for the
     // search for holes.
     let mut sealed: Option<(Mesh, Seals, Vec<Hole>)> = None;
-    let surfaces: Vec<Surface> = match Surface::extract_all_ordered(mesh, &labels, path, dir) {
+    let surfaces: Vec<Surface> = match Surface::extract_all(mesh, path, dir) {
         Ok(s) => s,
         Err(e) if options.holes == HolePolicy::Error => return Err(with_counts(e, mesh)),
         Err(e) => {
@@ -127,9 +126,7 @@ pub fn find_loops_observed(
                 return Err(with_counts(e, mesh));
             }
             let (m, seals) = holes::seal(mesh, &found);
-            let sealed_labels = topology::components(&m);
-            let mut s = Surface::extract_all_ordered(&m, &sealed_labels, path, dir)
-                .map_err(|e| with_counts(e, mesh))?;
+            let mut s = Surface::extract_all(&m, path, dir).map_err(|e| with_counts(e, mesh))?;
             for x in &mut s {
                 x.seals = Some(seals);
             }
@@ -180,6 +177,8 @@ pub fn find_loops_observed(
         stats: None,
     };
     if let Some((_, _, found)) = &sealed {
+        // Components of the input are those of the sealed mesh: a seal joins one rim.
+        let labels = topology::components(mesh);
         file.holes = found
             .iter()
             .map(|h| HoleReport {
@@ -190,7 +189,6 @@ pub fn find_loops_observed(
             })
             .collect();
     }
-    drop(labels);
     for r in results {
         if r.report.reoriented_faces > 0 {
             file.warnings.push(format!(
