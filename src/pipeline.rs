@@ -96,6 +96,42 @@ pub fn find_loops_observed(
     options: &LoopOptions,
     observer: &dyn Observer,
 ) -> Result<LoopsFile> {
+    let extracted = extract(mesh, path, options, observer)?;
+    finish(extracted, path, options, observer)
+}
+
+/// [`find_loops_observed`] on a mesh it owns: the mesh is dropped as soon as the surfaces
+/// are extracted (they hold their own positions), which saves its positions and
+/// triangles, about 48 bytes per vertex, for the rest of the run.
+///
+/// # Errors
+/// As [`find_loops`].
+pub fn find_loops_owned(
+    mesh: Mesh,
+    path: &Path,
+    options: &LoopOptions,
+    observer: &dyn Observer,
+) -> Result<LoopsFile> {
+    let extracted = extract(&mesh, path, options, observer)?;
+    drop(mesh);
+    finish(extracted, path, options, observer)
+}
+
+/// The surfaces of a mesh and what the result needs of the mesh itself.
+struct Extracted {
+    dir: [f64; 3],
+    surfaces: Vec<Surface>,
+    warnings: Vec<String>,
+    vertices: u64,
+    faces: u64,
+}
+
+fn extract(
+    mesh: &Mesh,
+    path: &Path,
+    options: &LoopOptions,
+    observer: &dyn Observer,
+) -> Result<Extracted> {
     let dir = direction(options)?;
     observer.begin(Phase::Surface, mesh.triangles.len() as u64);
     let labels = topology::components(mesh);
@@ -115,6 +151,28 @@ pub fn find_loops_observed(
     let surfaces: Vec<Surface> = Surface::extract_all_ordered(mesh, &labels, path, dir)?;
     drop(labels);
     observer.advance(mesh.triangles.len() as u64);
+    Ok(Extracted {
+        dir,
+        surfaces,
+        warnings,
+        vertices: mesh.positions.len() as u64,
+        faces: mesh.triangles.len() as u64,
+    })
+}
+
+fn finish(
+    extracted: Extracted,
+    path: &Path,
+    options: &LoopOptions,
+    observer: &dyn Observer,
+) -> Result<LoopsFile> {
+    let Extracted {
+        dir,
+        surfaces,
+        warnings,
+        vertices,
+        faces,
+    } = extracted;
     // One component reports its own phases; several, run in parallel, report as a whole.
     let results: Vec<ComponentLoops> = if surfaces.len() == 1 {
         let s = surfaces.into_iter().next().expect("one surface");
@@ -126,7 +184,7 @@ pub fn find_loops_observed(
             observer,
         )?]
     } else {
-        observer.begin(Phase::Reeb, mesh.triangles.len() as u64);
+        observer.begin(Phase::Reeb, faces);
         surfaces
             .into_par_iter()
             .enumerate()
@@ -142,8 +200,8 @@ pub fn find_loops_observed(
         format: FORMAT,
         input: InputSummary {
             path: path.display().to_string(),
-            vertices: mesh.positions.len() as u64,
-            faces: mesh.triangles.len() as u64,
+            vertices,
+            faces,
         },
         direction: dir,
         components: Vec::new(),

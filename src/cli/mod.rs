@@ -285,10 +285,20 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
             ..Default::default()
         }),
     };
-    let mut result = hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)?;
+    // The OBJ view is drawn over the input positions: only then is the mesh kept to the end.
+    let (mut result, mesh) = match args.obj {
+        Some(_) => (
+            hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)?,
+            Some(mesh),
+        ),
+        None => (
+            hantun::pipeline::find_loops_owned(mesh, &args.mesh, &options, &monitor)?,
+            None,
+        ),
+    };
     monitor.begin(Phase::Write, 0);
     // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
-    if let Some(obj) = &args.obj {
+    if let (Some(obj), Some(mesh)) = (&args.obj, &mesh) {
         hantun::output::write_atomic(obj, result.to_obj(&mesh.positions).as_bytes())?;
     }
     if args.stats {
