@@ -291,7 +291,7 @@ fn component_loops(
     observer.advance(faces);
     observer.begin(Phase::Link, 2 * genus as u64);
     let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
-    // Linking memory: about 360 bytes per walk edge at the peak (measured), kept within the
+    // Linking memory: about 200 bytes per walk edge at the peak (measured; 400 leaves room), kept within the
     // store's working memory.
     let max_edges = surface
         .store()

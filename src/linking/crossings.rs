@@ -49,6 +49,9 @@ const DEPTH_TOLERANCE: f64 = 1e-12;
 /// Budget for the per-chunk count matrices, in bytes.
 const ACCUMULATOR_BUDGET: usize = 256 << 20;
 
+/// The grid records held at once: a strip of columns is cut at about this many.
+const STRIP_RECORDS: u64 = 1 << 20;
+
 /// Counts of the work done by one call, for reports and benchmarks.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct GridStats {
@@ -62,6 +65,8 @@ pub struct GridStats {
     pub pair_tests: u64,
     /// Crossings found (all pairs, both over and under).
     pub crossings: u64,
+    /// Strips of grid columns processed one after the other.
+    pub strips: u64,
 }
 
 /// The crossing sums of every pair `(minus curve i, plus curve j)`, row-major `rows x cols`.
@@ -100,26 +105,35 @@ struct Family {
 }
 
 impl Family {
-    /// Lays the snapped closed curves end to end, splitting every segment longer than `max`
-    /// into pieces no longer than `max`: with `max` four cells, a piece meets at most 5 x 5
-    /// grid cells however the segment lengths vary, and there are at most 1.25 times as many
-    /// pieces as segments when a cell is their mean extent. The split points are rounded to the integer grid,
-    /// which moves the curve by at most one unit (`2^-50` of the span).
-    fn new(curves: Vec<Vec<Pt>>, max: i64) -> Result<Family> {
+    /// Lays the closed curves `curves`, projected and snapped by `snap` (each closed by
+    /// repeating its first point; a curve of fewer than two points is left empty), end to
+    /// end, splitting
+    /// every segment longer than `max` into pieces no longer than `max`: with `max` four
+    /// cells, a piece meets at most 5 x 5 grid cells however the segment lengths vary, and
+    /// there are at most 1.25 times as many pieces as segments when a cell is their mean
+    /// extent. The split points are rounded to the integer grid, which moves the curve by at
+    /// most one unit (`2^-50` of the span). Only one curve is held snapped at a time.
+    fn new(curves: &impl Curves, snap: impl Fn(V3) -> Pt + Sync, max: i64) -> Result<Family> {
         let pieces = |a: Pt, b: Pt| (extent(a, b) as i64 + max - 1) / max;
-        let total: i64 = curves
-            .iter()
-            .flat_map(|c| c.windows(2).map(|w| pieces(w[0], w[1]).max(1)))
+        let total: i64 = (0..curves.count())
+            .into_par_iter()
+            .map(|c| {
+                closed(curves, c, &snap)
+                    .windows(2)
+                    .map(|w| pieces(w[0], w[1]).max(1))
+                    .sum::<i64>()
+            })
             .sum::<i64>()
-            + curves.len() as i64;
+            + curves.count() as i64;
         if total >= 1 << 31 {
             return Err(Error::Internal(
                 "linking: more than 2^31 pushed points in one family".into(),
             ));
         }
         let mut pts = Vec::with_capacity(total as usize);
-        let mut starts = Vec::with_capacity(curves.len() + 1);
-        for c in curves {
+        let mut starts = Vec::with_capacity(curves.count() + 1);
+        for c in 0..curves.count() {
+            let c = closed(curves, c, &snap);
             starts.push(pts.len() as u32);
             for w in c.windows(2) {
                 let (a, b) = (w[0], w[1]);
@@ -164,6 +178,39 @@ impl Family {
             .map(|c| self.curve_segments(c).count() as u64)
             .sum()
     }
+}
+
+/// Closed polylines, read point by point (so that pushed curves need not be stored: their
+/// points are made again from the crossings each time they are read).
+pub(super) trait Curves: Sync {
+    /// The number of curves.
+    fn count(&self) -> usize;
+    /// The number of points of curve `c`.
+    fn len(&self, c: usize) -> usize;
+    /// Point `i` of curve `c`.
+    fn point(&self, c: usize, i: usize) -> V3;
+}
+
+impl Curves for Vec<Vec<V3>> {
+    fn count(&self) -> usize {
+        self.len()
+    }
+    fn len(&self, c: usize) -> usize {
+        self[c].len()
+    }
+    fn point(&self, c: usize, i: usize) -> V3 {
+        self[c][i]
+    }
+}
+
+/// Curve `c` of `f` snapped by `snap` and closed by repeating its first point; empty for a
+/// curve of fewer than two points.
+fn closed<F: Curves + ?Sized>(f: &F, c: usize, snap: impl Fn(V3) -> Pt) -> Vec<Pt> {
+    let n = f.len(c);
+    if n < 2 {
+        return Vec::new();
+    }
+    (0..n).chain([0]).map(|i| snap(f.point(c, i))).collect()
 }
 
 /// The extent of the segment `a b`: the larger of its x and y extents.
@@ -220,30 +267,51 @@ fn perturbed_sign(o: i128, a: Pt, b: Pt, shift: i64) -> i64 {
 /// With `N` segments in all (at most `1.25 N` pieces after splitting) and `T` segment pairs
 /// sharing a grid cell: O(N log N + T) time (parallel); `T` is about `N` for curves spread
 /// over the surface, and grows with the square of the number of curves running on top of
-/// each other in projection. Memory, beyond the input: 28 bytes per point, 12 bytes per
-/// grid record (about three per segment), and `17 rows cols` bytes per chunk of cells, the
-/// chunk count chosen to keep these matrices within 256 MiB.
-pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) -> Result<Sums> {
+/// each other in projection. Memory, beyond the input (which is read point by point, never
+/// copied): 28 bytes per point (after splitting), 12 bytes per grid record (about three per
+/// segment) for one strip of columns at a time (about 2^20 records, 12 MiB), and
+/// `17 rows cols` bytes per chunk of cells, the chunk count chosen to keep these matrices
+/// within 256 MiB. Every input point is read about four times.
+pub(super) fn crossing_sums(minus: &impl Curves, plus: &impl Curves, dir: V3) -> Result<Sums> {
+    crossing_sums_in_strips(minus, plus, dir, STRIP_RECORDS)
+}
+
+/// [`crossing_sums`] with strips of about `strip_records` grid records.
+fn crossing_sums_in_strips(
+    minus: &impl Curves,
+    plus: &impl Curves,
+    dir: V3,
+    strip_records: u64,
+) -> Result<Sums> {
     let (e1, e2, d) = frame(dir);
-    // Projected in place: (x, y, depth) in the frame (e1, e2, d).
-    let project = |mut curves: Vec<Vec<V3>>| -> Vec<Vec<V3>> {
-        curves.par_iter_mut().for_each(|c| {
-            for p in c.iter_mut() {
-                *p = [dot(*p, e1), dot(*p, e2), dot(*p, d)];
-            }
-        });
-        curves
+    // Points projected as they are read: (x, y, depth) in the frame (e1, e2, d).
+    let project = |p: V3| [dot(p, e1), dot(p, e2), dot(p, d)];
+    let bounds = |f: &dyn Curves| -> Vec<([f64; 3], [f64; 3])> {
+        (0..f.count())
+            .into_par_iter()
+            .map(|c| {
+                let mut lo = [f64::INFINITY; 3];
+                let mut hi = [f64::NEG_INFINITY; 3];
+                for i in 0..f.len(c) {
+                    let p = project(f.point(c, i));
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(p[k]);
+                        hi[k] = hi[k].max(p[k]);
+                    }
+                }
+                (lo, hi)
+            })
+            .collect()
     };
-    let (pm, pp) = (project(minus), project(plus));
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
-    for p in pm.iter().chain(&pp).flatten() {
+    for (l, h) in bounds(minus).into_iter().chain(bounds(plus)) {
         for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
+            lo[k] = lo[k].min(l[k]);
+            hi[k] = hi[k].max(h[k]);
         }
     }
-    let (rows, cols) = (pm.len(), pp.len());
+    let (rows, cols) = (minus.count(), plus.count());
     let empty = || Sums {
         cols,
         over: vec![0; rows * cols],
@@ -266,38 +334,27 @@ pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) ->
         1.0
     };
     let tolerance = DEPTH_TOLERANCE * span.max(hi[2] - lo[2]).max(f64::MIN_POSITIVE);
-    // Snapped curves (each closed by repeating its first point), then the cell side: the
-    // mean segment extent (the larger of its x and y extents). At a given density the pairs
-    // tested grow like (side + extent)^4 / side^2, least at side = extent; larger cells cost
-    // more tests, smaller ones more records (measured: twice or half this side is 30%
-    // slower on dense inputs).
-    let snapped = |curves: Vec<Vec<V3>>| -> Vec<Vec<Pt>> {
-        curves
-            .into_par_iter()
-            .map(|c| {
-                let mut out: Vec<Pt> = c
-                    .iter()
-                    .map(|p| Pt {
-                        x: ((p[0] - lo[0]) * snap).round() as i64,
-                        y: ((p[1] - lo[1]) * snap).round() as i64,
-                        z: p[2],
-                    })
-                    .collect();
-                if out.len() >= 2 {
-                    out.push(out[0]);
-                } else {
-                    out.clear();
-                }
-                out
-            })
-            .collect()
+    // The cell side: the mean extent of the snapped segments (the larger of the x and y
+    // extents). At a given density the pairs tested grow like (side + extent)^4 / side^2,
+    // least at side = extent; larger cells cost more tests, smaller ones more records
+    // (measured: twice or half this side is 30% slower on dense inputs). The snapped curves
+    // are made again, one at a time, as the families are laid out: holding them all would
+    // cost 24 bytes a point.
+    let snap_pt = |p: V3| {
+        let p = project(p);
+        Pt {
+            x: ((p[0] - lo[0]) * snap).round() as i64,
+            y: ((p[1] - lo[1]) * snap).round() as i64,
+            z: p[2],
+        }
     };
-    let (sm, sp) = (snapped(pm), snapped(pp));
-    let (count, total_extent) = sm
-        .par_iter()
-        .chain(&sp)
-        .map(|c| {
-            c.windows(2)
+    let (count, total_extent) = (0..rows)
+        .into_par_iter()
+        .map(|c| (minus as &dyn Curves, c))
+        .chain((0..cols).into_par_iter().map(|c| (plus as &dyn Curves, c)))
+        .map(|(f, c)| {
+            closed(f, c, snap_pt)
+                .windows(2)
                 .map(|w| extent(w[0], w[1]))
                 .filter(|&e| e > 0)
                 .fold((0u64, 0u128), |(n, l), e| (n + 1, l + e as u128))
@@ -307,10 +364,8 @@ pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) ->
         return Ok(empty());
     }
     let side = ((total_extent / count as u128) as i64).max(MIN_CELL);
-    let (fm, fp) = (
-        Family::new(sm, SPLIT * side)?,
-        Family::new(sp, SPLIT * side)?,
-    );
+    let fm = Family::new(minus, snap_pt, SPLIT * side)?;
+    let fp = Family::new(plus, snap_pt, SPLIT * side)?;
     let (nm, np) = (fm.segment_count(), fp.segment_count());
     let nseg = nm + np;
     if nm == 0 || np == 0 {
@@ -319,29 +374,105 @@ pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) ->
         return Ok(s);
     }
     const PLUS: u32 = 1 << 31;
-    // The grid records of every segment, written in place into one buffer of the exact size
-    // (a parallel collect or an append would need up to twice the memory).
-    let cells_of = |a: Pt, b: Pt| {
+    // The cells of a segment whose column is in `cols`, column by column.
+    let cells_in = |a: Pt, b: Pt, cols: (u32, u32)| {
         let (x0, x1) = ((a.x.min(b.x) / side) as u32, (a.x.max(b.x) / side) as u32);
         let (y0, y1) = ((a.y.min(b.y) / side) as u32, (a.y.max(b.y) / side) as u32);
-        (x0..=x1).flat_map(move |cx| (y0..=y1).map(move |cy| (cx, cy)))
+        (x0.max(cols.0)..=x1.min(cols.1)).flat_map(move |cx| (y0..=y1).map(move |cy| (cx, cy)))
     };
     let curves: Vec<(&Family, usize, u32)> = [(&fm, 0), (&fp, PLUS)]
         .into_iter()
         .flat_map(|(f, tag)| (0..f.starts.len() - 1).map(move |c| (f, c, tag)))
         .collect();
+    // The grid is processed in strips of columns, each with at most about STRIP_RECORDS
+    // records: a crossing is counted in one cell, so strips add up to the whole grid, and
+    // the records (12 bytes each, about six per pushed point) are held one strip at a time.
+    // Strips are unions of column buckets, at most 4096 of them, sized from a histogram.
+    let last_col = fm
+        .pts
+        .par_iter()
+        .chain(&fp.pts)
+        .map(|p| (p.x / side) as u32)
+        .max()
+        .unwrap_or(0);
+    let shift = (32 - last_col.leading_zeros()).saturating_sub(12);
+    let histogram: Vec<u64> = curves
+        .par_iter()
+        .fold(
+            || vec![0u64; (last_col >> shift) as usize + 1],
+            |mut h, &(f, c, _)| {
+                for k in f.curve_segments(c) {
+                    for (cx, _) in cells_in(f.pts[k as usize], f.pts[k as usize + 1], (0, u32::MAX))
+                    {
+                        h[(cx >> shift) as usize] += 1;
+                    }
+                }
+                h
+            },
+        )
+        .reduce(
+            || vec![0u64; (last_col >> shift) as usize + 1],
+            |mut a, b| {
+                for (x, y) in a.iter_mut().zip(b) {
+                    *x += y;
+                }
+                a
+            },
+        );
+    let mut strips: Vec<(u32, u32)> = Vec::new();
+    let mut acc = 0u64;
+    for (i, &n) in histogram.iter().enumerate() {
+        if acc > 0 && acc + n > strip_records {
+            strips.push((
+                strips.last().map_or(0, |s| s.1 + 1),
+                ((i as u32) << shift) - 1,
+            ));
+            acc = 0;
+        }
+        acc += n;
+    }
+    strips.push((strips.last().map_or(0, |s| s.1 + 1), u32::MAX));
+    let mut out = empty();
+    out.stats.strips = strips.len() as u64;
+    for &cols_range in &strips {
+        strip_sums(
+            &fm, &fp, &curves, side, cols_range, &cells_in, cols, tolerance, &mut out,
+        )?;
+    }
+    out.stats.segments = nseg;
+    Ok(out)
+}
+
+/// The records of the strip of columns `strip` (both ends included), and the crossings
+/// its cells own, added to `out`.
+#[allow(clippy::too_many_arguments)]
+fn strip_sums<I: Iterator<Item = (u32, u32)>>(
+    fm: &Family,
+    fp: &Family,
+    curves: &[(&Family, usize, u32)],
+    side: i64,
+    strip: (u32, u32),
+    cells_in: &(impl Fn(Pt, Pt, (u32, u32)) -> I + Sync),
+    cols: usize,
+    tolerance: f64,
+    out: &mut Sums,
+) -> Result<()> {
+    const PLUS: u32 = 1 << 31;
+    let rows = out.over.len() / cols.max(1);
+    // The grid records of every segment, written in place into one buffer of the exact size
+    // (a parallel collect or an append would need up to twice the memory).
     let counts: Vec<usize> = curves
         .par_iter()
         .map(|&(f, c, _)| {
             f.curve_segments(c)
-                .map(|k| cells_of(f.pts[k as usize], f.pts[k as usize + 1]).count())
+                .map(|k| cells_in(f.pts[k as usize], f.pts[k as usize + 1], strip).count())
                 .sum()
         })
         .collect();
     let total: usize = counts.iter().sum();
     if total >= u32::MAX as usize {
         return Err(Error::Internal(
-            "linking: more than 2^32 grid records in one pass".into(),
+            "linking: more than 2^32 grid records in one strip".into(),
         ));
     }
     let mut entries = vec![[0u32; 3]; total];
@@ -358,12 +489,11 @@ pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) ->
         .for_each(|(&(f, c, tag), out)| {
             let mut out = out.iter_mut();
             for k in f.curve_segments(c) {
-                for (cx, cy) in cells_of(f.pts[k as usize], f.pts[k as usize + 1]) {
+                for (cx, cy) in cells_in(f.pts[k as usize], f.pts[k as usize + 1], strip) {
                     *out.next().expect("counted") = [cx, cy, k | tag];
                 }
             }
         });
-    drop(curves);
     // Records are unique, so the sorted order is a function of the input.
     entries.par_sort_unstable();
 
@@ -410,9 +540,9 @@ pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) ->
                 let (a, b, c) = (cell[0] as usize, cell[1] as usize, cell[2] as usize);
                 let corner = (entries[a][0] as i64 * side, entries[a][1] as i64 * side);
                 ms.clear();
-                ms.extend(entries[a..b].iter().map(|e| Seg::new(&fm, e[2])));
+                ms.extend(entries[a..b].iter().map(|e| Seg::new(fm, e[2])));
                 ps.clear();
-                ps.extend(entries[b..c].iter().map(|e| Seg::new(&fp, e[2] & !PLUS)));
+                ps.extend(entries[b..c].iter().map(|e| Seg::new(fp, e[2] & !PLUS)));
                 boxes.clear();
                 boxes.extend(ps.iter().map(|q| [q.lo[0], q.lo[1], q.hi[0], q.hi[1]]));
                 count_cell(&ms, &ps, &boxes, corner, cols, tolerance, &mut counts);
@@ -420,7 +550,6 @@ pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) ->
             counts
         })
         .collect();
-    let mut out = empty();
     for c in partial {
         for (k, [o, u]) in c.sums.iter().enumerate() {
             out.over[k] += o;
@@ -432,10 +561,9 @@ pub(super) fn crossing_sums(minus: Vec<Vec<V3>>, plus: Vec<Vec<V3>>, dir: V3) ->
         out.stats.pair_tests += c.pair_tests;
         out.stats.crossings += c.crossings;
     }
-    out.stats.segments = nseg;
-    out.stats.entries = entries.len() as u64;
-    out.stats.cells = cells.len() as u64;
-    Ok(out)
+    out.stats.entries += entries.len() as u64;
+    out.stats.cells += cells.len() as u64;
+    Ok(())
 }
 
 /// A segment copied out of its family for the tests of one cell: its ends, bounding box and
@@ -574,7 +702,7 @@ mod tests {
     const DIR: V3 = [0.3, 0.5, 0.8];
 
     fn sums(minus: &[Vec<V3>], plus: &[Vec<V3>], dir: V3) -> Sums {
-        crossing_sums(minus.to_vec(), plus.to_vec(), dir).unwrap()
+        crossing_sums(&minus.to_vec(), &plus.to_vec(), dir).unwrap()
     }
 
     #[test]
@@ -680,6 +808,45 @@ mod tests {
             }
         }
         assert!(s.over.iter().any(|&x| x != 0), "some random loops link");
+    }
+
+    #[test]
+    fn strips_add_up_to_the_whole_grid() {
+        // Rings threading a long chain of rings: cut into many strips of few records, the
+        // sums are those of each pair on its own grid.
+        let rings = |x0: f64, n: usize, vertical: bool| -> Vec<Vec<V3>> {
+            (0..n)
+                .map(|k| {
+                    let c = [x0 + 1.5 * k as f64, 0.0, 0.0];
+                    if vertical {
+                        circle(c, [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], 1.0, 24)
+                    } else {
+                        circle(c, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 1.0, 24)
+                    }
+                })
+                .collect()
+        };
+        let (minus, plus) = (rings(0.0, 8, false), rings(0.75, 8, true));
+        let s = crossing_sums_in_strips(&minus, &plus, DIR, 16).unwrap();
+        assert!(s.stats.strips > 4, "{:?}", s.stats);
+        assert_eq!(s.over, s.under);
+        let mut linked = 0;
+        for i in 0..8 {
+            for j in 0..8 {
+                let one = crossing_sums_in_strips(
+                    &minus[i..=i].to_vec(),
+                    &plus[j..=j].to_vec(),
+                    DIR,
+                    u64::MAX,
+                )
+                .unwrap();
+                assert_eq!(one.stats.strips, 1);
+                assert_eq!(one.over[0], s.over[i * 8 + j], "pair {i} {j}");
+                linked += (one.over[0] != 0) as usize;
+            }
+        }
+        // Each vertical ring threads the two flat rings around it.
+        assert_eq!(linked, 15);
     }
 
     #[test]

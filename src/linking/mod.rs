@@ -318,17 +318,60 @@ fn pushed_curves(
     let mut plus = Vec::with_capacity(cs.len());
     let mut minus = Vec::with_capacity(cs.len());
     for x in cs {
-        let (p, m) = surface::pushed_point(positions, prep.center, x, rel).ok_or_else(|| {
-            Error::Internal(format!(
-                "linking: cycle {c}: no outward direction at edge ({}, {}): a triangle there \
-                 has zero area, or its two triangles fold onto each other",
-                x.hub, x.rim
-            ))
-        })?;
+        let (p, m) = surface::pushed_point(positions, prep.center, x, rel)
+            .ok_or_else(|| no_outward(c, x))?;
         plus.push(p);
         minus.push(m);
     }
     Ok((plus, minus))
+}
+
+/// The error of [`pushed_curves`] for cycle `c`, if any, without the curves.
+fn check_pushed(positions: &[[f64; 3]], prep: &Prepared, c: usize, rel: f64) -> Result<()> {
+    for x in &prep.crossings[c] {
+        if surface::pushed_point(positions, prep.center, x, rel).is_none() {
+            return Err(no_outward(c, x));
+        }
+    }
+    Ok(())
+}
+
+fn no_outward(c: usize, x: &Crossing) -> Error {
+    Error::Internal(format!(
+        "linking: cycle {c}: no outward direction at edge ({}, {}): a triangle there \
+         has zero area, or its two triangles fold onto each other",
+        x.hub, x.rim
+    ))
+}
+
+/// One side's pushed curves of the cycles `subset`, made point by point from the crossings
+/// (as [`pushed_curves`] makes them, relative to the center).
+struct Pushed<'a> {
+    positions: &'a [[f64; 3]],
+    prep: &'a Prepared,
+    subset: &'a [usize],
+    rel: f64,
+    /// The plus (exterior) side, else the minus side.
+    plus: bool,
+}
+
+impl crossings::Curves for Pushed<'_> {
+    fn count(&self) -> usize {
+        self.subset.len()
+    }
+    fn len(&self, c: usize) -> usize {
+        self.prep.crossings[self.subset[c]].len()
+    }
+    fn point(&self, c: usize, i: usize) -> V3 {
+        let x = &self.prep.crossings[self.subset[c]][i];
+        let (p, m) = surface::pushed_point(self.positions, self.prep.center, x, self.rel)
+            .expect("pushed points are checked first");
+        if self.plus {
+            p
+        } else {
+            m
+        }
+    }
 }
 
 /// The pushed copies of every cycle, exactly as [`linking_numbers`] builds them in its first
@@ -400,10 +443,12 @@ fn pair_failure(s: &crossings::Sums, li: usize, lj: usize, expected: i64) -> Opt
 ///   O(C log C + T) for the crossings, where `T` is the number of pairs of projected
 ///   segments sharing a grid cell (about `C` when the loops are spread out, more where many
 ///   loops run on top of each other), and O(m^2) for the checks; all parallel.
-/// - memory: `V / 8` bytes, 12 bytes per corner at a walk vertex, about 200 bytes per
-///   crossed edge at the peak (both families' pushed and snapped points and grid records;
-///   measured: 450 MB in all for 1.1M walk edges, 2.4M crossed edges), 17 `m^2` bytes per
-///   chunk of grid cells (at most 256 MiB in all), and 32 `m^2` bytes of results.
+/// - memory: `V / 8` bytes, 20 bytes per corner at a walk vertex (while the push-offs are
+///   made), 16 bytes per crossed edge, about 60 bytes per crossed edge at the peak (both
+///   families' snapped points, the pushed points are made again each time they are read) and
+///   12 MiB of grid records (one strip of the grid at a time), 17 `m^2` bytes per chunk of
+///   grid cells (at most 256 MiB in all), and 32 `m^2` bytes of results; measured: 100 MB in
+///   all for 524K walk edges, 1.04M crossed edges.
 /// - retries, rare, redo only the failing pairs' cycles.
 ///
 /// Measured on 2 cores, genus-176 lattices: 540 rings of 16 edges in 0.1 s; 452 walks of
@@ -424,7 +469,7 @@ pub fn linking_numbers(
 /// [`linking_numbers`] within a memory bound: the cycles are cut into blocks of at most
 /// `max_edges / 2` walk edges (a cycle longer than that is a block of its own), and each
 /// pair of blocks is computed by [`linking_numbers`] on the union of the two. The memory of
-/// one call grows with the walk edges it holds (measured: about 360 bytes per walk edge at
+/// one call grows with the walk edges it holds (measured: about 200 bytes per walk edge at
 /// the peak), so the peak follows `max_edges`, not the total. Linking and intersection
 /// numbers are exact integers, so the result is the one of a single call; only the work
 /// counts differ. The cost is about `blocks + 1` times one call's.
@@ -532,12 +577,20 @@ fn linking_numbers_with(
             stats.retried_pairs += pending.len() as u64;
             s
         };
-        let curves = subset
+        // Every pushed point is checked here; the grid then makes them again as it reads
+        // them rather than holding both curves of every cycle (48 bytes a crossing).
+        subset
             .par_iter()
-            .map(|&c| pushed_curves(positions, &prep, c, rel))
-            .collect::<Result<Vec<_>>>()?;
-        let (plus, minus): (Vec<_>, Vec<_>) = curves.into_iter().unzip();
-        let sums = crossings::crossing_sums(minus, plus, dir)?;
+            .map(|&c| check_pushed(positions, &prep, c, rel))
+            .collect::<Result<Vec<()>>>()?;
+        let side = |plus: bool| Pushed {
+            positions,
+            prep: &prep,
+            subset: &subset,
+            rel,
+            plus,
+        };
+        let sums = crossings::crossing_sums(&side(false), &side(true), dir)?;
         stats.passes += 1;
         let local = |c: usize| {
             subset
