@@ -9,7 +9,6 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
-use crate::annotation::Annotation;
 use crate::error::{Error, Result};
 use crate::loops::{self, classify, walk};
 use crate::mesh::Mesh;
@@ -310,7 +309,7 @@ fn component_loops(
         // Step 6. Round 1 grows trees at the saddles p_i and at each loop's lowest point.
         observer.advance(2 * genus as u64);
         observer.begin(Phase::Annotate, faces);
-        let ann = Annotation::new_in(surface.store(), surface.vertex_count(), &surface.triangles);
+        let ann = tighten::Classes::new(&surface);
         observer.advance(faces);
         observer.begin(Phase::Tighten, 0);
         let lowest = |l: &Vec<Vec<u32>>| {

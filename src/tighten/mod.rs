@@ -4,7 +4,8 @@
 //! grows shortest-path trees from a few base points; every edge `(u, v)` outside a tree
 //! closes a canonical loop (the tree paths from the root to `u` and to `v`, and the edge),
 //! whose class is `A(u) ^ a(uv) ^ A(v)` with `A(x)` the XOR of the annotations along the tree
-//! path to `x` ([`crate::annotation`]). The loops whose class lies in S are candidates; with
+//! path to `x` ([`classes`]: the annotations of [`crate::annotation`] on the rotation
+//! system's half-edges, without an edge table). The loops whose class lies in S are candidates; with
 //! the current family among them, the first g independent candidates by length are the next
 //! family. Rounds stop when the total length stops decreasing.
 //!
@@ -14,18 +15,25 @@
 //! current family, all shorter, already spans S); only the shortest candidate of each class
 //! is kept; trees are independent and run in parallel. Ties of length are broken by fixed
 //! keys (root, edge), so the result does not depend on the number of threads.
+//!
+//! Memory: edge lengths are computed where they are needed, from the positions (the
+//! same formula, so the same bits, as a stored length), and classes are looked up by
+//! half-edge, so beyond the surface and [`Classes`] each thread holds 20 bytes per vertex
+//! for its tree and the classes of the ball it is growing.
 
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
 use rayon::prelude::*;
 
-use crate::annotation::Annotation;
 use crate::linking::z2;
 use crate::loops::walk;
 use crate::progress::{Observer, Silent};
 use crate::storage::{Array, Store};
 use crate::topology::surface::Surface;
+
+pub mod classes;
+pub use classes::Classes;
 
 /// Options of the tightening.
 #[derive(Debug, Clone, PartialEq)]
@@ -108,21 +116,16 @@ impl Echelon {
     }
 }
 
-fn edge_length(s: &Surface, u: u32, v: u32) -> f64 {
-    let (a, b) = (s.positions[u as usize], s.positions[v as usize]);
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
-
 fn walks_length(s: &Surface, w: &Walks) -> f64 {
     w.iter().map(|x| walk::length(&s.positions, x)).sum()
 }
 
-fn walks_class(ann: &Annotation, w: &Walks) -> Vec<u64> {
+fn walks_class(s: &Surface, ann: &Classes, w: &Walks) -> Vec<u64> {
     let mut c = vec![0u64; ann.words()];
     for x in w {
         xor(
             &mut c,
-            &ann.walk_class(x)
+            &ann.walk_class(s, x)
                 .expect("loops are closed walks on the surface"),
         );
     }
@@ -167,12 +170,12 @@ impl Ord for Queued {
 struct Projection {
     /// Words per projected vector.
     words: usize,
-    /// Per non-zero annotation row (see [`Annotation::row`]): its projection.
+    /// Per non-zero class row (see [`Classes::row`]): its projection.
     edge: Array<u64>,
 }
 
 impl Projection {
-    fn new(store: &Store, ann: &Annotation, span: &Echelon, g: usize) -> Projection {
+    fn new(store: &Store, ann: &Classes, span: &Echelon, g: usize) -> Projection {
         let n = 2 * ann.genus();
         let rows: Vec<z2::BitVec> = span
             .rows
@@ -188,49 +191,27 @@ impl Projection {
         let words = functionals.len().div_ceil(64).max(1);
         let fs: Vec<&[u64]> = functionals.iter().map(|f| f.words()).collect();
         let mut edge: Array<u64> = store.zeroed(ann.nonzero_rows() * words);
-        // Row r of the annotation is the r-th edge with a non-zero annotation, by edge id.
-        let rows: Vec<usize> = (0..ann.edge_count())
-            .filter(|&e| ann.row(e).is_some())
-            .collect();
-        edge.par_chunks_mut(words)
-            .zip(rows.par_iter())
-            .for_each(|(out, &e)| {
-                let a = ann.class_of(e);
-                for (k, f) in fs.iter().enumerate() {
-                    let parity = a
-                        .iter()
-                        .zip(f.iter())
-                        .map(|(x, y)| (x & y).count_ones())
-                        .sum::<u32>()
-                        & 1;
-                    out[k / 64] |= (parity as u64) << (k % 64);
-                }
-            });
+        edge.par_chunks_mut(words).enumerate().for_each(|(r, out)| {
+            let a = ann.row_class(r);
+            for (k, f) in fs.iter().enumerate() {
+                let parity = a
+                    .iter()
+                    .zip(f.iter())
+                    .map(|(x, y)| (x & y).count_ones())
+                    .sum::<u32>()
+                    & 1;
+                out[k / 64] |= (parity as u64) << (k % 64);
+            }
+        });
         Projection { words, edge }
     }
 }
 
-/// Per half-edge of the surface: its annotation edge id and its length, looked up once so
-/// that the inner loops of the trees do no search and no square root.
-struct Graph {
-    edge: Array<u32>,
-    length: Array<f64>,
-}
-
-impl Graph {
-    fn new(s: &Surface, ann: &Annotation) -> Graph {
-        let n = s.vertex_count() as u32;
-        let mut edge: Array<u32> = s.store().zeroed(s.link.len());
-        let mut length: Array<f64> = s.store().zeroed(s.link.len());
-        for x in 0..n {
-            for h in s.half_edges(x) {
-                let y = s.link[h as usize];
-                edge[h as usize] = ann.edge_id(x, y).expect("surface edges are annotated") as u32;
-                length[h as usize] = edge_length(s, x, y);
-            }
-        }
-        Graph { edge, length }
-    }
+/// The length of the edge from `a` to `b`, computed where it is needed rather than stored
+/// per half-edge (8 bytes a half-edge, 48 a vertex).
+#[inline]
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 /// Scratch arrays of one shortest-path tree, reused across trees of a thread; only the
@@ -243,7 +224,7 @@ impl Graph {
 struct Scratch {
     dist: Array<f64>,
     parent: Array<u32>,
-    /// The annotation edge from the parent.
+    /// The half-edge from the parent.
     parent_edge: Array<u32>,
     /// Position of each settled vertex in `settled` (`u32::MAX`: not settled).
     slot: Array<u32>,
@@ -292,8 +273,7 @@ impl Scratch {
     fn grow_until(
         &mut self,
         s: &Surface,
-        gr: &Graph,
-        ann: &Annotation,
+        ann: &Classes,
         proj: &Projection,
         root: u32,
         radius: f64,
@@ -316,10 +296,9 @@ impl Scratch {
         } = self;
         let (dist, parent, parent_edge, slot): (&mut [f64], &mut [u32], &mut [u32], &mut [u32]) =
             (dist, parent, parent_edge, slot);
-        let (link, starts, length, edge): (&[u32], &[u32], &[f64], &[u32]) =
-            (&s.link, &s.link_start, &gr.length, &gr.edge);
+        let (link, starts, positions): (&[u32], &[u32], &[[f64; 3]]) =
+            (&s.link, &s.link_start, &s.positions);
         let pedge: &[u64] = &proj.edge;
-        let ann = ann.view();
         let mut heap = BinaryHeap::new();
         dist[root as usize] = 0.0;
         touched.push(root);
@@ -353,7 +332,7 @@ impl Scratch {
                     pclass.push(0);
                 }
             } else {
-                let e = parent_edge[xi] as usize;
+                let e = parent_edge[xi];
                 let pi = slot[p as usize] as usize;
                 let a = ann.class_of(e);
                 for (k, &x) in a.iter().enumerate() {
@@ -375,13 +354,14 @@ impl Scratch {
                     }
                 }
             }
+            let px = positions[xi];
             for h in starts[xi]..starts[xi + 1] {
                 let y = link[h as usize];
                 let yi = y as usize;
                 if slot[yi] != u32::MAX {
                     continue;
                 }
-                let nd = d + length[h as usize];
+                let nd = d + distance(px, positions[yi]);
                 let old = dist[yi];
                 if nd < old || (nd == old && x < parent[yi]) {
                     if old == f64::INFINITY {
@@ -389,7 +369,7 @@ impl Scratch {
                     }
                     dist[yi] = nd;
                     parent[yi] = x;
-                    parent_edge[yi] = edge[h as usize];
+                    parent_edge[yi] = h;
                     heap.push(Queued(nd, y));
                 }
             }
@@ -410,18 +390,16 @@ impl Scratch {
 /// The shortest canonical candidate of each class of the span, from the tree at `root`.
 fn candidates(
     s: &Surface,
-    gr: &Graph,
-    ann: &Annotation,
+    ann: &Classes,
     proj: &Projection,
     t: &mut Scratch,
     root: u32,
     limit: f64,
 ) -> Vec<Candidate> {
-    t.grow_until(s, gr, ann, proj, root, limit / 2.0, None);
+    t.grow_until(s, ann, proj, root, limit / 2.0, None);
     let (w, pw) = (ann.words(), proj.words);
-    let ann = ann.view();
-    let (link, starts, glen, gedge): (&[u32], &[u32], &[f64], &[u32]) =
-        (&s.link, &s.link_start, &gr.length, &gr.edge);
+    let (link, starts, positions): (&[u32], &[u32], &[[f64; 3]]) =
+        (&s.link, &s.link_start, &s.positions);
     let (dist, parent, slot): (&[f64], &[u32], &[u32]) = (&t.dist, &t.parent, &t.slot);
     let pedge: &[u64] = &proj.edge;
     let mut best: HashMap<Vec<u64>, Candidate> = HashMap::new();
@@ -434,11 +412,11 @@ fn candidates(
             if v <= u || slot[vi] == u32::MAX || parent[vi] == u || parent[ui] == v {
                 continue;
             }
-            let length = du + glen[h as usize] + dist[vi];
+            let length = du + distance(positions[ui], positions[vi]) + dist[vi];
             if length >= limit {
                 continue;
             }
-            let e = gedge[h as usize] as usize;
+            let e = h;
             let sv = slot[vi] as usize;
             // In the span iff the projection vanishes.
             let pe = |k: usize| ann.row(e).map_or(0, |r| pedge[r * pw + k]);
@@ -473,15 +451,14 @@ fn candidates(
 /// Builds the closed walk of canonical candidate `(root, u, v)`.
 fn materialize(
     s: &Surface,
-    gr: &Graph,
-    ann: &Annotation,
+    ann: &Classes,
     proj: &Projection,
     t: &mut Scratch,
     key: (u32, u32, u32),
     limit: f64,
 ) -> Vec<u32> {
     let (root, u, v) = key;
-    t.grow_until(s, gr, ann, proj, root, limit / 2.0, Some([u, v]));
+    t.grow_until(s, ann, proj, root, limit / 2.0, Some([u, v]));
     let mut w = t.path_to_root(u);
     w.reverse(); // root .. u
     let back = t.path_to_root(v); // v .. root
@@ -545,7 +522,7 @@ fn spread_points(s: &Surface, k: usize) -> Vec<u32> {
 /// vertices), O(g / 32) per candidate edge for its class; candidates are kept one per class.
 pub fn tighten(
     s: &Surface,
-    ann: &Annotation,
+    ann: &Classes,
     family: &[Walks],
     seeds: &[u32],
     options: &TightenOptions,
@@ -556,7 +533,7 @@ pub fn tighten(
 /// [`tighten`], reporting each round's trees to `observer` (as work added, then done).
 pub fn tighten_observed(
     s: &Surface,
-    ann: &Annotation,
+    ann: &Classes,
     family: &[Walks],
     seeds: &[u32],
     options: &TightenOptions,
@@ -565,7 +542,7 @@ pub fn tighten_observed(
     let g = family.len();
     let mut span = Echelon::default();
     for l in family {
-        span.insert(&walks_class(ann, l));
+        span.insert(&walks_class(s, ann, l));
     }
     let mut current: Vec<Walks> = family.to_vec();
     let before: f64 = current.iter().map(|l| walks_length(s, l)).sum();
@@ -573,7 +550,6 @@ pub fn tighten_observed(
     let mut rounds = 0;
     let proj = Projection::new(s.store(), ann, &span, g);
     let n = s.vertex_count();
-    let gr = Graph::new(s, ann);
     // A root's candidates change from round to round only through the limit, so the best
     // candidate of each class found so far is pooled, and a root is grown again only when
     // the limit has grown past the one it was grown with.
@@ -615,7 +591,7 @@ pub fn tighten_observed(
             .map_init(
                 || Scratch::new(s),
                 |t, &p| {
-                    let c = candidates(s, &gr, ann, &proj, t, p, limit);
+                    let c = candidates(s, ann, &proj, t, p, limit);
                     observer.advance(1);
                     c
                 },
@@ -635,7 +611,7 @@ pub fn tighten_observed(
             .map(|(i, l)| Candidate {
                 length: lengths[i],
                 key: (u32::MAX, i as u32, 0),
-                class: walks_class(ann, l),
+                class: walks_class(s, ann, l),
             })
             .collect();
         all.extend(pool.values().filter(|c| c.length < longest).cloned());
@@ -660,7 +636,7 @@ pub fn tighten_observed(
                         current[c.key.1 as usize].clone()
                     } else {
                         let t = t.get_or_insert_with(|| Scratch::new(s));
-                        vec![materialize(s, &gr, ann, &proj, t, c.key, c.length * 2.0)]
+                        vec![materialize(s, ann, &proj, t, c.key, c.length * 2.0)]
                     }
                 },
             )

@@ -1,7 +1,6 @@
 //! Step 6: tightening keeps the family's class and finds the short loops.
 
-use hantun::annotation::Annotation;
-use hantun::tighten::{tighten, TightenOptions};
+use hantun::tighten::{tighten, Classes, TightenOptions};
 use hantun::topology::{components, surface::Surface};
 use hantun::verify::{self, Family};
 use hantun::Mesh;
@@ -20,7 +19,7 @@ fn tightened(s: &Shape) -> (Vec<f64>, Vec<f64>) {
     let mesh = mesh_of(s);
     let reference = verify::reference_loops(&mesh, "t".as_ref()).unwrap();
     let surface = Surface::extract(&mesh, &components(&mesh), 0, "t".as_ref()).unwrap();
-    let ann = Annotation::new(surface.vertex_count(), &surface.triangles);
+    let ann = Classes::new(&surface);
     let mut out = (Vec::new(), Vec::new());
     for family in [Family::Handle, Family::Tunnel] {
         let loops: Vec<Vec<Vec<u32>>> = reference

@@ -205,7 +205,7 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
             cycles.len(),
         )?;
         lap("steps 4-5: linking + classify", f);
-        let ann = hantun::annotation::Annotation::new(surface.vertex_count(), &surface.triangles);
+        let ann = hantun::tighten::Classes::new(&surface);
         lap("annotations (tree-cotree)", f);
         let mut totals = Vec::new();
         for (name, family) in [("handles", &c.handles), ("tunnels", &c.tunnels)] {
