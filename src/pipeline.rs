@@ -9,7 +9,6 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
-use crate::annotation::Annotation;
 use crate::error::{Error, Result};
 use crate::loops::{self, classify, walk};
 use crate::mesh::Mesh;
@@ -100,6 +99,52 @@ pub fn find_loops_observed(
     options: &LoopOptions,
     observer: &dyn Observer,
 ) -> Result<LoopsFile> {
+    let extracted = extract(mesh, path, options, observer)?;
+    finish(extracted, path, options, observer)
+}
+
+/// [`find_loops_observed`] on a mesh it owns: the mesh is dropped as soon as the surfaces
+/// are extracted (they hold their own positions), which saves its positions and
+/// triangles, about 48 bytes per vertex, for the rest of the run.
+///
+/// # Errors
+/// As [`find_loops`].
+pub fn find_loops_owned(
+    mesh: Mesh,
+    path: &Path,
+    options: &LoopOptions,
+    observer: &dyn Observer,
+) -> Result<LoopsFile> {
+    let extracted = extract(&mesh, path, options, observer)?;
+    drop(mesh);
+    finish(extracted, path, options, observer)
+}
+
+/// The surfaces of a mesh and what the result needs of the mesh itself.
+struct Extracted {
+    dir: [f64; 3],
+    surfaces: Vec<Surface>,
+    warnings: Vec<String>,
+    vertices: u64,
+    faces: u64,
+    sealed: Option<Sealing>,
+}
+
+/// What the result needs of the holes' seals: where they are, their rims, the positions of
+/// the sealed mesh (to reroute a loop along a rim and measure it) and the holes' reports.
+struct Sealing {
+    seals: Seals,
+    rims: Vec<Hole>,
+    positions: Array<[f64; 3]>,
+    reports: Vec<HoleReport>,
+}
+
+fn extract(
+    mesh: &Mesh,
+    path: &Path,
+    options: &LoopOptions,
+    observer: &dyn Observer,
+) -> Result<Extracted> {
     let dir = direction(options)?;
     observer.begin(Phase::Surface, mesh.triangles.len() as u64);
     let mut warnings = Vec::new();
@@ -116,7 +161,7 @@ pub fn find_loops_observed(
     // Validate and extract every component first, so that the first bad one is reported
     // before any work is done. A closed mesh passes at once; only a failure pays for the
     // search for holes.
-    let mut sealed: Option<(Mesh, Seals, Vec<Hole>)> = None;
+    let mut sealed: Option<Sealing> = None;
     let surfaces: Vec<Surface> = match Surface::extract_all(mesh, path, dir) {
         Ok(s) => s,
         Err(e) if options.holes == HolePolicy::Error => return Err(with_counts(e, mesh)),
@@ -133,11 +178,51 @@ pub fn find_loops_observed(
             if let Some(w) = unwelded_rims(mesh, &found) {
                 warnings.push(w);
             }
-            sealed = Some((m, seals, found));
+            // Components of the input are those of the sealed mesh: a seal joins one rim.
+            let labels = topology::components(mesh);
+            let reports = found
+                .iter()
+                .map(|h| HoleReport {
+                    component: labels.of_vertex[h.rim[0] as usize],
+                    boundary_edges: h.rim.len() as u64,
+                    length: walk::length(&mesh.positions, &h.rim),
+                    sealed: true,
+                })
+                .collect();
+            sealed = Some(Sealing {
+                seals,
+                rims: found,
+                positions: m.positions,
+                reports,
+            });
             s
         }
     };
     observer.advance(mesh.triangles.len() as u64);
+    Ok(Extracted {
+        dir,
+        surfaces,
+        warnings,
+        vertices: mesh.positions.len() as u64,
+        faces: mesh.triangles.len() as u64,
+        sealed,
+    })
+}
+
+fn finish(
+    extracted: Extracted,
+    path: &Path,
+    options: &LoopOptions,
+    observer: &dyn Observer,
+) -> Result<LoopsFile> {
+    let Extracted {
+        dir,
+        surfaces,
+        warnings,
+        vertices,
+        faces,
+        sealed,
+    } = extracted;
     // One component reports its own phases; several, run in parallel, report as a whole.
     let results: Vec<ComponentLoops> = if surfaces.len() == 1 {
         let s = surfaces.into_iter().next().expect("one surface");
@@ -149,7 +234,7 @@ pub fn find_loops_observed(
             observer,
         )?]
     } else {
-        observer.begin(Phase::Reeb, mesh.triangles.len() as u64);
+        observer.begin(Phase::Reeb, faces);
         surfaces
             .into_par_iter()
             .enumerate()
@@ -165,8 +250,8 @@ pub fn find_loops_observed(
         format: FORMAT,
         input: InputSummary {
             path: path.display().to_string(),
-            vertices: mesh.positions.len() as u64,
-            faces: mesh.triangles.len() as u64,
+            vertices,
+            faces,
         },
         direction: dir,
         components: Vec::new(),
@@ -176,18 +261,8 @@ pub fn find_loops_observed(
         holes: Vec::new(),
         stats: None,
     };
-    if let Some((_, _, found)) = &sealed {
-        // Components of the input are those of the sealed mesh: a seal joins one rim.
-        let labels = topology::components(mesh);
-        file.holes = found
-            .iter()
-            .map(|h| HoleReport {
-                component: labels.of_vertex[h.rim[0] as usize],
-                boundary_edges: h.rim.len() as u64,
-                length: walk::length(&mesh.positions, &h.rim),
-                sealed: true,
-            })
-            .collect();
+    if let Some(sealing) = &sealed {
+        file.holes = sealing.reports.clone();
     }
     for r in results {
         if r.report.reoriented_faces > 0 {
@@ -206,14 +281,14 @@ pub fn find_loops_observed(
                 .iter()
                 .map(|w| w.iter().map(|&v| r.surface.global[v as usize]).collect())
                 .collect();
-            if let Some((m, seals, found)) = &sealed {
+            if let Some(x) = &sealed {
                 let mut changed = false;
                 for c in &mut cycles {
-                    changed |= holes::reroute(c, seals, found, &m.positions);
+                    changed |= holes::reroute(c, &x.seals, &x.rims, &x.positions);
                 }
                 if changed {
                     rerouted += 1;
-                    length = cycles.iter().map(|c| walk::length(&m.positions, c)).sum();
+                    length = cycles.iter().map(|c| walk::length(&x.positions, c)).sum();
                 }
             }
             Loop {
@@ -288,7 +363,7 @@ fn component_loops(
     observer.advance(faces);
     observer.begin(Phase::Link, 2 * genus as u64);
     let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
-    // Linking memory: about 360 bytes per walk edge at the peak (measured), kept within the
+    // Linking memory: about 200 bytes per walk edge at the peak (measured; 400 leaves room), kept within the
     // store's working memory.
     let max_edges = surface
         .store()
@@ -307,7 +382,7 @@ fn component_loops(
         // Step 6. Round 1 grows trees at the saddles p_i and at each loop's lowest point.
         observer.advance(2 * genus as u64);
         observer.begin(Phase::Annotate, faces);
-        let ann = Annotation::new_in(surface.store(), surface.vertex_count(), &surface.triangles);
+        let ann = tighten::Classes::new(&surface);
         observer.advance(faces);
         observer.begin(Phase::Tighten, 0);
         let lowest = |l: &Vec<Vec<u32>>| {

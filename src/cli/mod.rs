@@ -451,7 +451,17 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
             ..Default::default()
         }),
     };
-    let mut result = hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)?;
+    // The OBJ and PLY views are drawn over the input mesh: only then is it kept to the end.
+    let (mut result, mesh) = match args.obj.is_some() || args.ply.is_some() {
+        true => (
+            hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)?,
+            Some(mesh),
+        ),
+        false => (
+            hantun::pipeline::find_loops_owned(mesh, &args.mesh, &options, &monitor)?,
+            None,
+        ),
+    };
     if welded > 0 {
         result.warnings.insert(
             0,
@@ -468,10 +478,10 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     }
     monitor.begin(Phase::Write, 0);
     // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
-    if let Some(obj) = &args.obj {
+    if let (Some(obj), Some(mesh)) = (&args.obj, &mesh) {
         hantun::output::write_atomic(obj, result.to_obj(&mesh.positions).as_bytes())?;
     }
-    if let Some(ply) = &args.ply {
+    if let (Some(ply), Some(mesh)) = (&args.ply, &mesh) {
         hantun::output::write_atomic(ply, &result.to_ply(&mesh.positions, &mesh.triangles))?;
     }
     if args.stats {
