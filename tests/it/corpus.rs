@@ -63,6 +63,18 @@ fn every_corpus_file_is_refused_with_exit_2_and_its_reason() {
     }
 }
 
+/// A plain PLY layout: `uchar` counts, `int` indices, `vertex_indices`, no extra properties.
+fn layout(encoding: ply_rs::ply::Encoding, coord: ply_rs::ply::ScalarType) -> PlyLayout {
+    PlyLayout {
+        encoding,
+        coord,
+        count: ply_rs::ply::ScalarType::UChar,
+        index: ply_rs::ply::ScalarType::Int,
+        list_name: "vertex_indices",
+        extras: false,
+    }
+}
+
 /// The total lengths of the handles and of the tunnels in a loops file.
 fn totals(json: &[u8]) -> (usize, f64, usize, f64) {
     let v: serde_json::Value = serde_json::from_slice(json).unwrap();
@@ -106,14 +118,10 @@ fn obj_stl_gzip_and_stdin_give_the_loops_of_the_ply() {
     let ply = write_ply(
         &positions,
         &quads,
-        &PlyLayout {
-            encoding: ply_rs::ply::Encoding::BinaryLittleEndian,
-            coord: ply_rs::ply::ScalarType::Float,
-            count: ply_rs::ply::ScalarType::UChar,
-            index: ply_rs::ply::ScalarType::Int,
-            list_name: "vertex_indices",
-            extras: false,
-        },
+        &layout(
+            ply_rs::ply::Encoding::BinaryLittleEndian,
+            ply_rs::ply::ScalarType::Float,
+        ),
     );
     let ply_path = dir.path().join("torus.ply");
     std::fs::write(&ply_path, &ply).unwrap();
@@ -177,14 +185,10 @@ fn obj_stl_gzip_and_stdin_give_the_loops_of_the_ply() {
             write_ply(
                 &positions,
                 &tri_quads,
-                &PlyLayout {
-                    encoding: ply_rs::ply::Encoding::Ascii,
-                    coord: ply_rs::ply::ScalarType::Double,
-                    count: ply_rs::ply::ScalarType::UChar,
-                    index: ply_rs::ply::ScalarType::Int,
-                    list_name: "vertex_indices",
-                    extras: false,
-                },
+                &layout(
+                    ply_rs::ply::Encoding::Ascii,
+                    ply_rs::ply::ScalarType::Double,
+                ),
             ),
         )
         .unwrap();
@@ -230,14 +234,10 @@ fn weld_merges_duplicate_vertices_and_errors_name_them() {
     }
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("soup.ply");
-    let layout = PlyLayout {
-        encoding: ply_rs::ply::Encoding::Ascii,
-        coord: ply_rs::ply::ScalarType::Double,
-        count: ply_rs::ply::ScalarType::UChar,
-        index: ply_rs::ply::ScalarType::Int,
-        list_name: "vertex_indices",
-        extras: false,
-    };
+    let layout = layout(
+        ply_rs::ply::Encoding::Ascii,
+        ply_rs::ply::ScalarType::Double,
+    );
     std::fs::write(&path, write_ply(&soup_pos, &soup_faces, &layout)).unwrap();
     let welded = totals(&run_loops(&path, &["--weld"], None));
     assert_eq!((welded.0, welded.2), (1, 1), "the welded soup is a torus");
