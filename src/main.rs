@@ -68,6 +68,13 @@ enum Command {
         /// Print the report as JSON on stdout.
         #[arg(long)]
         json: bool,
+        /// The mesh's format, when neither its first bytes nor its name tell.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<cli::InputFormat>,
+        /// Merge vertices at identical positions first, as `hantun loops --weld` did for
+        /// these loops.
+        #[arg(long)]
+        weld: bool,
     },
     /// Draw the loops on the mesh, shaded on the CPU, in several views around it, as a PNG:
     /// handles orange, tunnels blue, hidden parts faint; a legend gives the counts and the
@@ -93,15 +100,19 @@ fn main() -> ExitCode {
         } => cli::info(&file, json, format, !no_intersections),
         Command::Loops(args) => cli::loops(args),
         Command::Render(args) => cli::render::run(args),
-        Command::Verify { mesh, loops, json } => {
-            cli::verify::run(&mesh, &loops, json).and_then(|passed| {
-                if passed {
-                    Ok(())
-                } else {
-                    Err(cli::Failure::VerificationFailed)
-                }
-            })
-        }
+        Command::Verify {
+            mesh,
+            loops,
+            json,
+            format,
+            weld,
+        } => cli::verify::run(&mesh, &loops, json, format, weld).and_then(|passed| {
+            if passed {
+                Ok(())
+            } else {
+                Err(cli::Failure::VerificationFailed)
+            }
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -11,7 +11,13 @@ use hantun::{input, Error};
 use super::{stdout_failure, Failure};
 
 /// Reads both files, checks, prints; returns whether every component passed.
-pub fn run(mesh: &Path, loops: &Path, json: bool) -> Result<bool, Failure> {
+pub fn run(
+    mesh: &Path,
+    loops: &Path,
+    json: bool,
+    format: Option<super::InputFormat>,
+    weld: bool,
+) -> Result<bool, Failure> {
     if mesh.as_os_str() == "-" && loops.as_os_str() == "-" {
         return Err(Failure::Lib(Error::Loops {
             path: loops.into(),
@@ -19,7 +25,11 @@ pub fn run(mesh: &Path, loops: &Path, json: bool) -> Result<bool, Failure> {
         }));
     }
     let file = LoopsFile::read(loops)?;
-    let m = input::read_mesh(mesh)?;
+    let store = hantun::storage::Store::in_memory();
+    let (mut m, _) = input::read(mesh, format.map(input::Format::from), &store)?;
+    if weld {
+        hantun::topology::weld(&mut m);
+    }
     let report = verify::verify(&m, &file)?;
     let text = if json {
         let mut s = serde_json::to_string_pretty(&report)

@@ -239,8 +239,34 @@ fn weld_merges_duplicate_vertices_and_errors_name_them() {
         ply_rs::ply::ScalarType::Double,
     );
     std::fs::write(&path, write_ply(&soup_pos, &soup_faces, &layout)).unwrap();
-    let welded = totals(&run_loops(&path, &["--weld"], None));
+    let out = tempfile::tempdir().unwrap();
+    let json = out.path().join("welded.json");
+    let r = hantun(
+        &[
+            "loops",
+            path.to_str().unwrap(),
+            "-o",
+            json.to_str().unwrap(),
+            "--weld",
+            "-q",
+        ],
+        None,
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let welded = totals(&std::fs::read(&json).unwrap());
     assert_eq!((welded.0, welded.2), (1, 1), "the welded soup is a torus");
+    // The checker certifies them on the mesh welded the same way.
+    let check = |extra: &[&str]| {
+        let mut args = vec!["verify", path.to_str().unwrap(), json.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        hantun(&args, None).status.code()
+    };
+    assert_eq!(check(&["--weld"]), Some(0));
+    assert_ne!(
+        check(&[]),
+        Some(0),
+        "unwelded, the loops are not walks on its edges"
+    );
     // Without --weld, refusing holes: the error names a duplicate and the option.
     let r = hantun(
         &[
