@@ -249,37 +249,48 @@ fn seal_penalty(s: &Surface, u: usize, v: usize) -> f64 {
     }
 }
 
+/// One vertex the tree has reached.
+#[derive(Clone, Copy)]
+struct Node {
+    dist: f64,
+    parent: u32,
+    /// The half-edge from the parent.
+    edge: u32,
+    /// Position in `settled` (`u32::MAX`: not settled).
+    slot: u32,
+}
+
 /// Scratch arrays of one shortest-path tree, reused across trees of a thread; only the
 /// entries of `touched` are valid and reset.
 ///
-/// The per-vertex arrays are 20 bytes per vertex and come from the surface's store; the
-/// classes of the tree paths (the bulk: `8 * (words + pwords)` bytes each) are kept only for
-/// the settled vertices of the ball, indexed by settling order, so a tree's memory follows
-/// its radius, not the mesh.
+/// The only per-vertex array is `at`, 4 bytes per vertex from the surface's store; what a
+/// vertex of the tree needs (its distance, parent, and settling order) lives in `nodes`, one
+/// entry per vertex reached, and the classes of the tree paths (the bulk: `8 * (words +
+/// pwords)` bytes each) only for the settled vertices, indexed by settling order. So a
+/// tree's memory follows its radius, not the mesh, and two threads' trees on a 1M-vertex
+/// mesh cost 8 bytes per vertex instead of 40.
 struct Scratch {
-    dist: Array<f64>,
-    parent: Array<u32>,
-    /// The half-edge from the parent.
-    parent_edge: Array<u32>,
-    /// Position of each settled vertex in `settled` (`u32::MAX`: not settled).
-    slot: Array<u32>,
+    /// Index in `nodes` of each vertex reached (`u32::MAX`: not reached).
+    at: Array<u32>,
+    nodes: Vec<Node>,
     /// Full class of the tree path to each settled vertex, by slot (a store array: a ball
     /// of millions of vertices on a huge mesh spills rather than exhausting the budget).
     class: Array<u64>,
     /// Projected class of the tree path to each settled vertex, by slot.
     proj: Array<u64>,
+    /// The vertex of each entry of `nodes`.
     touched: Vec<u32>,
     settled: Vec<u32>,
 }
+
+const UNSEEN: u32 = u32::MAX;
 
 impl Scratch {
     fn new(s: &Surface) -> Self {
         let (store, n) = (s.store(), s.vertex_count());
         Scratch {
-            dist: store.filled(n, f64::INFINITY),
-            parent: store.filled(n, u32::MAX),
-            parent_edge: store.zeroed(n),
-            slot: store.filled(n, u32::MAX),
+            at: store.filled(n, UNSEEN),
+            nodes: Vec::new(),
             class: store.with_capacity(0),
             proj: store.with_capacity(0),
             touched: Vec::new(),
@@ -289,14 +300,22 @@ impl Scratch {
 
     fn reset(&mut self) {
         for &v in &self.touched {
-            self.dist[v as usize] = f64::INFINITY;
-            self.parent[v as usize] = u32::MAX;
-            self.slot[v as usize] = u32::MAX;
+            self.at[v as usize] = UNSEEN;
         }
+        self.nodes.clear();
         self.class.clear();
         self.proj.clear();
         self.touched.clear();
         self.settled.clear();
+    }
+
+    /// The node of a vertex the tree has reached.
+    #[inline]
+    fn node(&self, v: u32) -> Option<&Node> {
+        match self.at[v as usize] {
+            UNSEEN => None,
+            i => Some(&self.nodes[i as usize]),
+        }
     }
 
     /// Grows the shortest-path tree from `root` up to `radius` (ties by vertex id, and of
@@ -320,33 +339,43 @@ impl Scratch {
         // Plain slices for the hot loop: an `Array` dereference checks its backing, and
         // the compiler cannot hoist that check out of a loop that writes through `self`.
         let Scratch {
-            dist,
-            parent,
-            parent_edge,
-            slot,
+            at,
+            nodes,
             class,
             proj: pclass,
             touched,
             settled,
         } = self;
-        let (dist, parent, parent_edge, slot): (&mut [f64], &mut [u32], &mut [u32], &mut [u32]) =
-            (dist, parent, parent_edge, slot);
+        let at: &mut [u32] = at;
         let (link, starts, positions): (&[u32], &[u32], &[[f64; 3]]) =
             (&s.link, &s.link_start, &s.positions);
         let pedge: &[u64] = &proj.edge;
         let mut heap = BinaryHeap::new();
-        dist[root as usize] = 0.0;
+        at[root as usize] = 0;
+        nodes.push(Node {
+            dist: 0.0,
+            parent: UNSEEN,
+            edge: 0,
+            slot: UNSEEN,
+        });
         touched.push(root);
         heap.push(Queued(0.0, root));
         while let Some(Queued(d, x)) = heap.pop() {
             let xi = x as usize;
-            if slot[xi] != u32::MAX || d > dist[xi] {
+            let tx = at[xi] as usize;
+            let Node {
+                dist,
+                parent: p,
+                edge: e,
+                slot,
+            } = nodes[tx];
+            if slot != UNSEEN || d > dist {
                 continue;
             }
             if d > radius {
                 break;
             }
-            slot[xi] = settled.len() as u32;
+            nodes[tx].slot = settled.len() as u32;
             settled.push(x);
             if let Some([u, v]) = until {
                 if x == u || x == v {
@@ -356,10 +385,9 @@ impl Scratch {
                     }
                 }
             }
-            let p = parent[xi];
             if until.is_some() {
                 // No classes needed.
-            } else if p == u32::MAX {
+            } else if p == UNSEEN {
                 for _ in 0..w {
                     class.push(0);
                 }
@@ -367,8 +395,7 @@ impl Scratch {
                     pclass.push(0);
                 }
             } else {
-                let e = parent_edge[xi];
-                let pi = slot[p as usize] as usize;
+                let pi = nodes[at[p as usize] as usize].slot as usize;
                 let a = ann.class_of(e);
                 for (k, &x) in a.iter().enumerate() {
                     let y = class[pi * w + k] ^ x;
@@ -393,19 +420,29 @@ impl Scratch {
             for h in starts[xi]..starts[xi + 1] {
                 let y = link[h as usize];
                 let yi = y as usize;
-                if slot[yi] != u32::MAX {
+                let ty = at[yi];
+                if ty != UNSEEN && nodes[ty as usize].slot != UNSEEN {
                     continue;
                 }
                 let nd = d + distance(px, positions[yi]) + seal_penalty(s, xi, yi);
-                let old = dist[yi];
-                if nd < old || (nd == old && x < parent[yi]) {
-                    if old == f64::INFINITY {
-                        touched.push(y);
-                    }
-                    dist[yi] = nd;
-                    parent[yi] = x;
-                    parent_edge[yi] = h;
+                if ty == UNSEEN {
+                    at[yi] = nodes.len() as u32;
+                    nodes.push(Node {
+                        dist: nd,
+                        parent: x,
+                        edge: h,
+                        slot: UNSEEN,
+                    });
+                    touched.push(y);
                     heap.push(Queued(nd, y));
+                } else {
+                    let n = &mut nodes[ty as usize];
+                    if nd < n.dist || (nd == n.dist && x < n.parent) {
+                        n.dist = nd;
+                        n.parent = x;
+                        n.edge = h;
+                        heap.push(Queued(nd, y));
+                    }
                 }
             }
         }
@@ -414,8 +451,8 @@ impl Scratch {
     /// The tree path from `x` up to the root, `x` first.
     fn path_to_root(&self, mut x: u32) -> Vec<u32> {
         let mut p = vec![x];
-        while self.parent[x as usize] != u32::MAX {
-            x = self.parent[x as usize];
+        while let Some(n) = self.node(x).filter(|n| n.parent != UNSEEN) {
+            x = n.parent;
             p.push(x);
         }
         p
@@ -435,25 +472,30 @@ fn candidates(
     let (w, pw) = (ann.words(), proj.words);
     let (link, starts, positions): (&[u32], &[u32], &[[f64; 3]]) =
         (&s.link, &s.link_start, &s.positions);
-    let (dist, parent, slot): (&[f64], &[u32], &[u32]) = (&t.dist, &t.parent, &t.slot);
+    let (at, nodes): (&[u32], &[Node]) = (&t.at, &t.nodes);
     let pedge: &[u64] = &proj.edge;
     let mut best: HashMap<Vec<u64>, Candidate> = HashMap::new();
     for &u in &t.settled {
-        let (ui, du) = (u as usize, dist[u as usize]);
-        let su = slot[ui] as usize;
+        let ui = u as usize;
+        let nu = nodes[at[ui] as usize];
+        let (du, su) = (nu.dist, nu.slot as usize);
         for h in starts[ui]..starts[ui + 1] {
             let v = link[h as usize];
             let vi = v as usize;
-            if v <= u || slot[vi] == u32::MAX || parent[vi] == u || parent[ui] == v {
+            if v <= u || at[vi] == UNSEEN || nu.parent == v {
+                continue;
+            }
+            let nv = nodes[at[vi] as usize];
+            if nv.slot == UNSEEN || nv.parent == u {
                 continue;
             }
             let length =
-                du + distance(positions[ui], positions[vi]) + seal_penalty(s, ui, vi) + dist[vi];
+                du + distance(positions[ui], positions[vi]) + seal_penalty(s, ui, vi) + nv.dist;
             if length >= limit {
                 continue;
             }
             let e = h;
-            let sv = slot[vi] as usize;
+            let sv = nv.slot as usize;
             // In the span iff the projection vanishes.
             let pe = |k: usize| ann.row(e).map_or(0, |r| pedge[r * pw + k]);
             if (0..pw).any(|k| t.proj[su * pw + k] ^ t.proj[sv * pw + k] ^ pe(k) != 0) {
@@ -585,12 +627,13 @@ pub fn tighten_observed(
     let mut total = before;
     let mut rounds = 0;
     let proj = Projection::new(s.store(), ann, &span, g);
-    let n = s.vertex_count();
     // A root's candidates change from round to round only through the limit, so the best
     // candidate of each class found so far is pooled, and a root is grown again only when
     // the limit has grown past the one it was grown with.
     let mut pool: HashMap<Vec<u64>, Candidate> = HashMap::new();
-    let mut grown_with: Array<f64> = s.store().zeroed(n);
+    // By root: the roots are few (seeds, base points, spread points), a map beats an array
+    // of the mesh's size.
+    let mut grown_with: HashMap<u32, f64> = HashMap::new();
     let spread = spread_points(s, options.spread_points);
     let mut pending: Vec<u32> = seeds.to_vec();
     // Radius schedule: Step 5's loops can be very long, and full trees from every root would
@@ -616,10 +659,10 @@ pub fn tighten_observed(
         pending.dedup();
         let roots: Vec<u32> = pending
             .drain(..)
-            .filter(|&p| grown_with[p as usize] < limit)
+            .filter(|p| grown_with.get(p).map_or(true, |&l| l < limit))
             .collect();
         for &p in &roots {
-            grown_with[p as usize] = limit;
+            grown_with.insert(p, limit);
         }
         observer.add_work(roots.len() as u64);
         let found: Vec<Vec<Candidate>> = roots
