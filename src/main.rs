@@ -82,7 +82,25 @@ enum Command {
     Render(cli::render::RenderArgs),
 }
 
+/// Serves every allocation of 256 KiB or more with its own memory map, returned to the kernel
+/// when it is freed. glibc's default raises that threshold as large blocks are freed, up to
+/// 32 MiB, after which the big buffers of one phase (the linking step's grid, the trees'
+/// balls) are carved from arenas that keep their pages: measured on a 1M-triangle lattice,
+/// the tightening phase then peaked at 121 MiB resident instead of 93 MiB.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn return_freed_memory() {
+    // SAFETY: mallopt only sets one of glibc's allocator parameters; it is called first thing
+    // in main, before any other thread exists or allocates.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 256 << 10);
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn return_freed_memory() {}
+
 fn main() -> ExitCode {
+    return_freed_memory();
     let args = match Args::try_parse() {
         Ok(a) => a,
         Err(e) => {
