@@ -239,7 +239,7 @@ fn finish(
             .into_par_iter()
             .enumerate()
             .map(|(c, s)| {
-                let faces = s.triangles.len() as u64;
+                let faces = s.face_count() as u64;
                 let r = component_loops(c as u32, s, dir, options.tighten.as_ref(), &Silent);
                 observer.advance(faces);
                 r
@@ -313,19 +313,22 @@ fn finish(
 
 fn component_loops(
     component: u32,
-    surface: Surface,
+    mut surface: Surface,
     dir: [f64; 3],
     tighten_options: Option<&TightenOptions>,
     observer: &dyn Observer,
 ) -> Result<ComponentLoops> {
     let genus = surface.genus();
-    let faces = surface.triangles.len() as u64;
+    let faces = surface.face_count() as u64;
+    // Every later step walks the rings; the triangle list (12 bytes a face, a sixth of the
+    // surface) is not read again.
+    surface.triangles = surface.store().with_capacity(0);
     observer.begin(Phase::Reeb, faces);
     let mut report = ComponentReport {
         component,
         genus,
         vertices: surface.vertex_count() as u64,
-        faces: surface.triangles.len() as u64,
+        faces,
         reoriented_faces: surface.reoriented_faces,
         reeb_nodes: 0,
         reeb_arcs: 0,
@@ -371,7 +374,10 @@ fn component_loops(
         .map_or(usize::MAX, |b| (b / 400).max(1 << 12) as usize);
     let classified = classify::classify_bounded(
         &surface.positions,
-        &surface.triangles,
+        crate::linking::Faces::Rings {
+            starts: &surface.link_start,
+            link: &surface.link,
+        },
         &basis,
         genus as usize,
         max_edges,

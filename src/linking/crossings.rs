@@ -49,8 +49,9 @@ const DEPTH_TOLERANCE: f64 = 1e-12;
 /// Budget for the per-chunk count matrices, in bytes.
 const ACCUMULATOR_BUDGET: usize = 256 << 20;
 
-/// The grid records held at once: a strip of columns is cut at about this many.
-const STRIP_RECORDS: u64 = 1 << 20;
+/// The grid records held at once: a strip of columns is cut at about this many (with their
+/// segments, about 8 MiB).
+const STRIP_RECORDS: u64 = 1 << 18;
 
 /// Counts of the work done by one call, for reports and benchmarks.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -92,91 +93,165 @@ struct Pt {
     z: f64,
 }
 
-/// One family of snapped closed polylines, end to end: curve `c` is
-/// `pts[starts[c]..starts[c + 1]]`, whose last point repeats its first (so segment `k` is
-/// `pts[k] -> pts[k + 1]` for every `k` but the last of each curve). Points that snap onto
-/// each other stay: each carries the depth at one end of a segment, and only the segment of
-/// length zero between them is skipped.
-struct Family {
-    pts: Vec<Pt>,
-    starts: Vec<u32>,
-    /// The curve of each point.
-    curve: Vec<u32>,
+/// Input points per chunk of a curve: strips read only the chunks that reach them.
+const CHUNK: usize = 64;
+
+/// A run of consecutive segments of one curve, with the x range of its points.
+#[derive(Clone, Copy, Debug)]
+struct Chunk {
+    curve: u32,
+    /// Input points `first..=last` of the closed curve (`last` may be the closing point).
+    first: u32,
+    last: u32,
+    min_x: i64,
+    max_x: i64,
 }
 
-impl Family {
+/// One family of snapped closed polylines, without its points. Points that snap onto each
+/// other stay: each carries the depth at one end of a segment, and only the segment of
+/// length zero between them is skipped.
+///
+/// The snapped points are made again whenever they are read, from the curves (which make
+/// their own points again from the push-offs' crossings): held, they would cost 24 bytes
+/// each, most of the linking step's memory on a long basis. What is kept is the curves cut
+/// in chunks of [`CHUNK`] input points with their x ranges, so that a strip of the grid
+/// makes again only the points of the chunks that reach it; the segments of a strip are
+/// held while the strip is counted.
+struct Family<'a> {
+    curves: &'a dyn Curves,
+    snap: &'a (dyn Fn(V3) -> Pt + Sync),
+    /// Pieces of at most this extent.
+    max: i64,
+    chunks: Vec<Chunk>,
+    /// Segments of positive projected length.
+    segments: u64,
+}
+
+impl<'a> Family<'a> {
     /// Lays the closed curves `curves`, projected and snapped by `snap` (each closed by
     /// repeating its first point; a curve of fewer than two points is left empty), end to
-    /// end, splitting
-    /// every segment longer than `max` into pieces no longer than `max`: with `max` four
-    /// cells, a piece meets at most 5 x 5 grid cells however the segment lengths vary, and
-    /// there are at most 1.25 times as many pieces as segments when a cell is their mean
-    /// extent. The split points are rounded to the integer grid, which moves the curve by at
-    /// most one unit (`2^-50` of the span). Only one curve is held snapped at a time.
-    fn new(curves: &impl Curves, snap: impl Fn(V3) -> Pt + Sync, max: i64) -> Result<Family> {
-        let pieces = |a: Pt, b: Pt| (extent(a, b) as i64 + max - 1) / max;
-        let total: i64 = (0..curves.count())
+    /// end, splitting every segment longer than `max` into pieces no longer than `max`:
+    /// with `max` four cells, a piece meets at most 5 x 5 grid cells however the segment
+    /// lengths vary, and there are at most 1.25 times as many pieces as segments when a cell
+    /// is their mean extent. The split points are rounded to the integer grid, which moves
+    /// the curve by at most one unit (`2^-50` of the span). Only one curve is held snapped
+    /// at a time, per thread.
+    fn new(
+        curves: &'a dyn Curves,
+        snap: &'a (dyn Fn(V3) -> Pt + Sync),
+        max: i64,
+    ) -> Result<Family<'a>> {
+        let mut f = Family {
+            curves,
+            snap,
+            max,
+            chunks: Vec::new(),
+            segments: 0,
+        };
+        // Per curve: its piece points, segments of positive length, and chunks.
+        let laid: Vec<(u64, u64, Vec<Chunk>)> = (0..curves.count())
             .into_par_iter()
             .map(|c| {
-                closed(curves, c, &snap)
-                    .windows(2)
-                    .map(|w| pieces(w[0], w[1]).max(1))
-                    .sum::<i64>()
+                let pts = f.closed(c);
+                let (mut pieces, mut segments) = (0u64, 0u64);
+                let mut chunks = Vec::new();
+                for (j, w) in pts.windows(2).enumerate() {
+                    if j % CHUNK == 0 {
+                        chunks.push(Chunk {
+                            curve: c as u32,
+                            first: j as u32,
+                            last: (j + CHUNK).min(pts.len() - 1) as u32,
+                            min_x: i64::MAX,
+                            max_x: i64::MIN,
+                        });
+                    }
+                    let ch = chunks.last_mut().expect("a chunk");
+                    ch.min_x = ch.min_x.min(w[0].x).min(w[1].x);
+                    ch.max_x = ch.max_x.max(w[0].x).max(w[1].x);
+                    f.each_piece(w[0], w[1], |_, p, q| {
+                        segments += ((p.x, p.y) != (q.x, q.y)) as u64;
+                        pieces += 1;
+                    });
+                }
+                (pieces + !pts.is_empty() as u64, segments, chunks)
             })
-            .sum::<i64>()
-            + curves.count() as i64;
+            .collect();
+        let total: u64 = laid.iter().map(|l| l.0).sum();
         if total >= 1 << 31 {
             return Err(Error::Internal(
                 "linking: more than 2^31 pushed points in one family".into(),
             ));
         }
-        let mut pts = Vec::with_capacity(total as usize);
-        let mut starts = Vec::with_capacity(curves.count() + 1);
-        for c in 0..curves.count() {
-            let c = closed(curves, c, &snap);
-            starts.push(pts.len() as u32);
-            for w in c.windows(2) {
-                let (a, b) = (w[0], w[1]);
-                pts.push(a);
-                let k = pieces(a, b);
-                for i in 1..k {
-                    let at = |p: i64, q: i64| p + ((q - p) as i128 * i as i128 / k as i128) as i64;
-                    pts.push(Pt {
-                        x: at(a.x, b.x),
-                        y: at(a.y, b.y),
-                        z: a.z + (b.z - a.z) * (i as f64 / k as f64),
-                    });
-                }
-            }
-            if let Some(&last) = c.last() {
-                pts.push(last);
-            }
+        for (_, segments, chunks) in laid {
+            f.segments += segments;
+            f.chunks.extend(chunks);
         }
-        starts.push(pts.len() as u32);
-        let mut curve = vec![0u32; pts.len()];
-        for (c, w) in starts.windows(2).enumerate() {
-            curve[w[0] as usize..w[1] as usize].fill(c as u32);
-        }
-        Ok(Family { pts, starts, curve })
+        Ok(f)
     }
 
-    /// The segments of curve `c` of positive projected length, by their first point. A
-    /// segment of length zero (a piece of a curve along the direction of view) meets no
+    /// Curve `c` snapped and closed.
+    fn closed(&self, c: usize) -> Vec<Pt> {
+        closed(self.curves, c, self.snap)
+    }
+
+    /// Input point `j` of curve `c` snapped, `j` up to the closing point.
+    fn input(&self, c: usize, j: usize) -> Pt {
+        let n = self.curves.len(c);
+        (self.snap)(self.curves.point(c, if j == n { 0 } else { j }))
+    }
+
+    /// The number of pieces of the segment `a b` (at least one).
+    fn pieces(&self, a: Pt, b: Pt) -> i64 {
+        ((extent(a, b) as i64 + self.max - 1) / self.max).max(1)
+    }
+
+    /// Point `i` of the `k` pieces of the segment `a b` (`a` for 0, `b` for `k`).
+    fn split(a: Pt, b: Pt, i: i64, k: i64) -> Pt {
+        if i == 0 {
+            return a;
+        }
+        if i == k {
+            return b;
+        }
+        let at = |p: i64, q: i64| p + ((q - p) as i128 * i as i128 / k as i128) as i64;
+        Pt {
+            x: at(a.x, b.x),
+            y: at(a.y, b.y),
+            z: a.z + (b.z - a.z) * (i as f64 / k as f64),
+        }
+    }
+
+    /// Calls `each(i, start, end)` for the pieces of the segment `a b`.
+    fn each_piece(&self, a: Pt, b: Pt, mut each: impl FnMut(i64, Pt, Pt)) {
+        let n = self.pieces(a, b);
+        let mut p = a;
+        for i in 1..=n {
+            let q = Self::split(a, b, i, n);
+            each(i - 1, p, q);
+            p = q;
+        }
+    }
+
+    /// Calls `each(start, end)` for the segments of chunk `ch` of positive projected length.
+    /// A segment of length zero (a piece of a curve along the direction of view) meets no
     /// segment of the other, perturbed family, so leaving it out changes no count.
-    fn curve_segments(&self, c: usize) -> impl Iterator<Item = u32> + '_ {
-        let (s, e) = (self.starts[c], self.starts[c + 1]);
-        (s..e.max(s + 1) - 1).filter(move |&k| {
-            let (a, b) = (self.pts[k as usize], self.pts[k as usize + 1]);
-            (a.x, a.y) != (b.x, b.y)
-        })
+    fn each_segment(&self, ch: &Chunk, mut each: impl FnMut(Pt, Pt)) {
+        let c = ch.curve as usize;
+        let mut a = self.input(c, ch.first as usize);
+        for j in ch.first as usize + 1..=ch.last as usize {
+            let b = self.input(c, j);
+            self.each_piece(a, b, |_, p, q| {
+                if (p.x, p.y) != (q.x, q.y) {
+                    each(p, q);
+                }
+            });
+            a = b;
+        }
     }
 
-    /// The number of segments of positive projected length.
-    fn segment_count(&self) -> u64 {
-        (0..self.starts.len() - 1)
-            .into_par_iter()
-            .map(|c| self.curve_segments(c).count() as u64)
-            .sum()
+    /// The largest snapped x of any point.
+    fn max_x(&self) -> i64 {
+        self.chunks.iter().map(|c| c.max_x).max().unwrap_or(0)
     }
 }
 
@@ -268,10 +343,13 @@ fn perturbed_sign(o: i128, a: Pt, b: Pt, shift: i64) -> i64 {
 /// sharing a grid cell: O(N log N + T) time (parallel); `T` is about `N` for curves spread
 /// over the surface, and grows with the square of the number of curves running on top of
 /// each other in projection. Memory, beyond the input (which is read point by point, never
-/// copied): 28 bytes per point (after splitting), 12 bytes per grid record (about three per
-/// segment) for one strip of columns at a time (about 2^20 records, 12 MiB), and
-/// `17 rows cols` bytes per chunk of cells, the chunk count chosen to keep these matrices
-/// within 256 MiB. Every input point is read about four times.
+/// copied): 40 bytes per chunk of 64 input points, and for one strip of columns at a time
+/// (about 2^18 grid records) 12 bytes per record and 56 bytes per segment (about three
+/// records each): about 8 MiB; and `17 rows cols` bytes per chunk of cells, the chunk count
+/// chosen to keep these matrices within 256 MiB. Every input point is read about six times
+/// (the snapped points are made again rather than held: 24 bytes each); on the 1M-triangle
+/// lattice's basis (1.04M crossings) that is 1.8 times the time of holding them, for half
+/// the linking step's memory.
 pub(super) fn crossing_sums(minus: &impl Curves, plus: &impl Curves, dir: V3) -> Result<Sums> {
     crossing_sums_in_strips(minus, plus, dir, STRIP_RECORDS)
 }
@@ -364,9 +442,9 @@ fn crossing_sums_in_strips(
         return Ok(empty());
     }
     let side = ((total_extent / count as u128) as i64).max(MIN_CELL);
-    let fm = Family::new(minus, snap_pt, SPLIT * side)?;
-    let fp = Family::new(plus, snap_pt, SPLIT * side)?;
-    let (nm, np) = (fm.segment_count(), fp.segment_count());
+    let fm = Family::new(minus, &snap_pt, SPLIT * side)?;
+    let fp = Family::new(plus, &snap_pt, SPLIT * side)?;
+    let (nm, np) = (fm.segments, fp.segments);
     let nseg = nm + np;
     if nm == 0 || np == 0 {
         let mut s = empty();
@@ -380,33 +458,26 @@ fn crossing_sums_in_strips(
         let (y0, y1) = ((a.y.min(b.y) / side) as u32, (a.y.max(b.y) / side) as u32);
         (x0.max(cols.0)..=x1.min(cols.1)).flat_map(move |cx| (y0..=y1).map(move |cy| (cx, cy)))
     };
-    let curves: Vec<(&Family, usize, u32)> = [(&fm, 0), (&fp, PLUS)]
+    let chunks: Vec<(&Family, &Chunk, u32)> = [(&fm, 0), (&fp, PLUS)]
         .into_iter()
-        .flat_map(|(f, tag)| (0..f.starts.len() - 1).map(move |c| (f, c, tag)))
+        .flat_map(|(f, tag)| f.chunks.iter().map(move |ch| (f, ch, tag)))
         .collect();
     // The grid is processed in strips of columns, each with at most about STRIP_RECORDS
     // records: a crossing is counted in one cell, so strips add up to the whole grid, and
     // the records (12 bytes each, about six per pushed point) are held one strip at a time.
     // Strips are unions of column buckets, at most 4096 of them, sized from a histogram.
-    let last_col = fm
-        .pts
-        .par_iter()
-        .chain(&fp.pts)
-        .map(|p| (p.x / side) as u32)
-        .max()
-        .unwrap_or(0);
+    let last_col = (fm.max_x().max(fp.max_x()) / side) as u32;
     let shift = (32 - last_col.leading_zeros()).saturating_sub(12);
-    let histogram: Vec<u64> = curves
+    let histogram: Vec<u64> = chunks
         .par_iter()
         .fold(
             || vec![0u64; (last_col >> shift) as usize + 1],
-            |mut h, &(f, c, _)| {
-                for k in f.curve_segments(c) {
-                    for (cx, _) in cells_in(f.pts[k as usize], f.pts[k as usize + 1], (0, u32::MAX))
-                    {
+            |mut h, &(f, ch, _)| {
+                f.each_segment(ch, |a, b| {
+                    for (cx, _) in cells_in(a, b, (0, u32::MAX)) {
                         h[(cx >> shift) as usize] += 1;
                     }
-                }
+                });
                 h
             },
         )
@@ -436,7 +507,7 @@ fn crossing_sums_in_strips(
     out.stats.strips = strips.len() as u64;
     for &cols_range in &strips {
         strip_sums(
-            &fm, &fp, &curves, side, cols_range, &cells_in, cols, tolerance, &mut out,
+            &chunks, side, cols_range, &cells_in, cols, tolerance, &mut out,
         )?;
     }
     out.stats.segments = nseg;
@@ -447,9 +518,7 @@ fn crossing_sums_in_strips(
 /// its cells own, added to `out`.
 #[allow(clippy::too_many_arguments)]
 fn strip_sums<I: Iterator<Item = (u32, u32)>>(
-    fm: &Family,
-    fp: &Family,
-    curves: &[(&Family, usize, u32)],
+    chunks: &[(&Family, &Chunk, u32)],
     side: i64,
     strip: (u32, u32),
     cells_in: &(impl Fn(Pt, Pt, (u32, u32)) -> I + Sync),
@@ -461,38 +530,75 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
     let rows = out.over.len() / cols.max(1);
     // The grid records of every segment, written in place into one buffer of the exact size
     // (a parallel collect or an append would need up to twice the memory).
-    let counts: Vec<usize> = curves
+    // Only the chunks whose x range reaches the strip make their points again.
+    let reaches =
+        |ch: &Chunk| (ch.min_x / side) as u32 <= strip.1 && (ch.max_x / side) as u32 >= strip.0;
+    // Per chunk: its grid records and its segments in the strip.
+    let counts: Vec<(usize, usize)> = chunks
         .par_iter()
-        .map(|&(f, c, _)| {
-            f.curve_segments(c)
-                .map(|k| cells_in(f.pts[k as usize], f.pts[k as usize + 1], strip).count())
-                .sum()
+        .map(|&(f, ch, _)| {
+            let (mut n, mut m) = (0, 0);
+            if reaches(ch) {
+                f.each_segment(ch, |a, b| {
+                    let k = cells_in(a, b, strip).count();
+                    n += k;
+                    m += (k > 0) as usize;
+                });
+            }
+            (n, m)
         })
         .collect();
-    let total: usize = counts.iter().sum();
-    if total >= u32::MAX as usize {
+    let (total, nseg) = counts.iter().fold((0, 0), |(n, m), &(a, b)| (n + a, m + b));
+    if total >= u32::MAX as usize || nseg >= PLUS as usize {
         return Err(Error::Internal(
-            "linking: more than 2^32 grid records in one strip".into(),
+            "linking: more than 2^31 grid records or segments in one strip".into(),
         ));
     }
+    // The strip's segments, made once, and their grid records `[column, row, segment]`,
+    // written in place into buffers of the exact size (a parallel collect or an append would
+    // need up to twice the memory).
     let mut entries = vec![[0u32; 3]; total];
-    let mut slices = Vec::with_capacity(curves.len());
-    let mut rest = entries.as_mut_slice();
-    for &n in &counts {
+    let mut segs = vec![
+        Ends {
+            a: Pt { x: 0, y: 0, z: 0.0 },
+            b: Pt { x: 0, y: 0, z: 0.0 },
+            curve: 0
+        };
+        nseg
+    ];
+    let mut slices = Vec::with_capacity(chunks.len());
+    let (mut rest, mut rest_segs) = (entries.as_mut_slice(), segs.as_mut_slice());
+    let mut first_seg = 0u32;
+    for &(n, m) in &counts {
         let (head, tail) = rest.split_at_mut(n);
-        slices.push(head);
+        let (shead, stail) = rest_segs.split_at_mut(m);
+        slices.push((head, shead, first_seg));
         rest = tail;
+        rest_segs = stail;
+        first_seg += m as u32;
     }
-    curves
+    chunks
         .par_iter()
         .zip(slices)
-        .for_each(|(&(f, c, tag), out)| {
+        .filter(|(&(_, ch, _), _)| reaches(ch))
+        .for_each(|(&(f, ch, tag), (out, out_segs, first))| {
             let mut out = out.iter_mut();
-            for k in f.curve_segments(c) {
-                for (cx, cy) in cells_in(f.pts[k as usize], f.pts[k as usize + 1], strip) {
-                    *out.next().expect("counted") = [cx, cy, k | tag];
+            let mut id = first;
+            f.each_segment(ch, |a, b| {
+                let mut any = false;
+                for (cx, cy) in cells_in(a, b, strip) {
+                    *out.next().expect("counted") = [cx, cy, id | tag];
+                    any = true;
                 }
-            }
+                if any {
+                    out_segs[(id - first) as usize] = Ends {
+                        a,
+                        b,
+                        curve: ch.curve,
+                    };
+                    id += 1;
+                }
+            });
         });
     // Records are unique, so the sorted order is a function of the input.
     entries.par_sort_unstable();
@@ -540,9 +646,13 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
                 let (a, b, c) = (cell[0] as usize, cell[1] as usize, cell[2] as usize);
                 let corner = (entries[a][0] as i64 * side, entries[a][1] as i64 * side);
                 ms.clear();
-                ms.extend(entries[a..b].iter().map(|e| Seg::new(fm, e[2])));
+                ms.extend(entries[a..b].iter().map(|e| Seg::new(&segs[e[2] as usize])));
                 ps.clear();
-                ps.extend(entries[b..c].iter().map(|e| Seg::new(fp, e[2] & !PLUS)));
+                ps.extend(
+                    entries[b..c]
+                        .iter()
+                        .map(|e| Seg::new(&segs[(e[2] & !PLUS) as usize])),
+                );
                 boxes.clear();
                 boxes.extend(ps.iter().map(|q| [q.lo[0], q.lo[1], q.hi[0], q.hi[1]]));
                 count_cell(&ms, &ps, &boxes, corner, cols, tolerance, &mut counts);
@@ -579,16 +689,24 @@ struct Seg {
 
 impl Seg {
     #[inline]
-    fn new(f: &Family, k: u32) -> Self {
-        let (a, b) = (f.pts[k as usize], f.pts[k as usize + 1]);
+    fn new(e: &Ends) -> Self {
+        let (a, b) = (e.a, e.b);
         Seg {
             a,
             b,
             lo: [a.x.min(b.x), a.y.min(b.y)],
             hi: [a.x.max(b.x), a.y.max(b.y)],
-            curve: f.curve[k as usize],
+            curve: e.curve,
         }
     }
+}
+
+/// A segment of one strip, as its records name it.
+#[derive(Clone, Copy)]
+struct Ends {
+    a: Pt,
+    b: Pt,
+    curve: u32,
 }
 
 /// The counts of one chunk of cells: `[over, under]` of each pair side by side, so that a

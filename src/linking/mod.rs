@@ -71,7 +71,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 pub use crossings::GridStats;
-use surface::{Corners, Crossing, V3};
+use surface::{Corners, Crossing, Rotation, V3};
 pub use z2::{BitMatrix, BitVec};
 
 /// The three linking forms of `m` cycles `c_0..c_{m-1}`, as `m x m` matrices over Z2.
@@ -257,19 +257,38 @@ pub fn linking_forms(
     linking_numbers(positions, triangles, cycles)?.forms()
 }
 
+/// The faces the walks run on: a triangle list, or a surface's rotation system (as
+/// [`crate::topology::surface::Surface`] holds it), which saves collecting the corners at the
+/// walks' vertices (12 bytes each, a third of the linking step's memory on a long basis).
+#[derive(Debug, Clone, Copy)]
+pub enum Faces<'a> {
+    /// Triangles, counterclockwise seen from outside.
+    Triangles(&'a [[u32; 3]]),
+    /// The neighbours of vertex `v`, counterclockwise seen from outside, are
+    /// `link[starts[v]..starts[v + 1]]`, and `(v, link[h], link[h + 1])` (cyclically) is a
+    /// face: the rings must describe a closed, oriented 2-manifold.
+    Rings {
+        /// CSR offsets, one per vertex and one more.
+        starts: &'a [u32],
+        /// The rings, end to end.
+        link: &'a [u32],
+    },
+}
+
 /// The walks with backtracks cancelled, their left push-offs and the center of their
 /// vertices.
-struct Prepared {
+struct Prepared<'a> {
     walks: Vec<Vec<u32>>,
     crossings: Vec<Vec<Crossing>>,
     center: V3,
+    rotation: Rotation<'a>,
 }
 
-fn prepare(
+fn prepare<'a>(
     positions: &[[f64; 3]],
-    triangles: &[[u32; 3]],
+    faces: Faces<'a>,
     cycles: &[Vec<u32>],
-) -> Result<Prepared> {
+) -> Result<Prepared<'a>> {
     let nv = positions.len();
     for (c, w) in cycles.iter().enumerate() {
         if let Some(&v) = w.iter().find(|&&v| v as usize >= nv) {
@@ -279,11 +298,23 @@ fn prepare(
         }
     }
     let walks: Vec<Vec<u32>> = cycles.par_iter().map(|w| surface::reduce_walk(w)).collect();
-    let corners = Corners::build(nv, triangles, &walks)?;
+    let rotation = match faces {
+        Faces::Triangles(t) => Rotation::Corners(Corners::build(nv, t, &walks)?),
+        Faces::Rings { starts, link } => {
+            if starts.len() != nv + 1 || starts.last().map(|&e| e as usize) != Some(link.len()) {
+                return Err(Error::Internal(format!(
+                    "linking: {} ring offsets for {nv} vertices and {} ring entries",
+                    starts.len(),
+                    link.len()
+                )));
+            }
+            Rotation::Rings { starts, link }
+        }
+    };
     let crossings = walks
         .par_iter()
         .enumerate()
-        .map(|(c, w)| corners.left_crossings(c, w))
+        .map(|(c, w)| rotation.left_crossings(c, w))
         .collect::<Result<Vec<_>>>()?;
     // Coordinates relative to the middle of the walks keep the pushed points' rounding small.
     let mut lo = [f64::INFINITY; 3];
@@ -304,6 +335,7 @@ fn prepare(
         walks,
         crossings,
         center,
+        rotation,
     })
 }
 
@@ -318,7 +350,7 @@ fn pushed_curves(
     let mut plus = Vec::with_capacity(cs.len());
     let mut minus = Vec::with_capacity(cs.len());
     for x in cs {
-        let (p, m) = surface::pushed_point(positions, prep.center, x, rel)
+        let (p, m) = surface::pushed_point(positions, prep.center, &prep.rotation, x, rel)
             .ok_or_else(|| no_outward(c, x))?;
         plus.push(p);
         minus.push(m);
@@ -329,7 +361,7 @@ fn pushed_curves(
 /// The error of [`pushed_curves`] for cycle `c`, if any, without the curves.
 fn check_pushed(positions: &[[f64; 3]], prep: &Prepared, c: usize, rel: f64) -> Result<()> {
     for x in &prep.crossings[c] {
-        if surface::pushed_point(positions, prep.center, x, rel).is_none() {
+        if surface::pushed_point(positions, prep.center, &prep.rotation, x, rel).is_none() {
             return Err(no_outward(c, x));
         }
     }
@@ -348,7 +380,7 @@ fn no_outward(c: usize, x: &Crossing) -> Error {
 /// (as [`pushed_curves`] makes them, relative to the center).
 struct Pushed<'a> {
     positions: &'a [[f64; 3]],
-    prep: &'a Prepared,
+    prep: &'a Prepared<'a>,
     subset: &'a [usize],
     rel: f64,
     /// The plus (exterior) side, else the minus side.
@@ -364,8 +396,14 @@ impl crossings::Curves for Pushed<'_> {
     }
     fn point(&self, c: usize, i: usize) -> V3 {
         let x = &self.prep.crossings[self.subset[c]][i];
-        let (p, m) = surface::pushed_point(self.positions, self.prep.center, x, self.rel)
-            .expect("pushed points are checked first");
+        let (p, m) = surface::pushed_point(
+            self.positions,
+            self.prep.center,
+            &self.prep.rotation,
+            x,
+            self.rel,
+        )
+        .expect("pushed points are checked first");
         if self.plus {
             p
         } else {
@@ -384,7 +422,7 @@ pub fn push_offs(
     triangles: &[[u32; 3]],
     cycles: &[Vec<u32>],
 ) -> Result<Vec<PushOff>> {
-    let prep = prepare(positions, triangles, cycles)?;
+    let prep = prepare(positions, Faces::Triangles(triangles), cycles)?;
     let back = |v: &V3| surface::add(*v, prep.center);
     (0..cycles.len())
         .into_par_iter()
@@ -443,12 +481,13 @@ fn pair_failure(s: &crossings::Sums, li: usize, lj: usize, expected: i64) -> Opt
 ///   O(C log C + T) for the crossings, where `T` is the number of pairs of projected
 ///   segments sharing a grid cell (about `C` when the loops are spread out, more where many
 ///   loops run on top of each other), and O(m^2) for the checks; all parallel.
-/// - memory: `V / 8` bytes, 20 bytes per corner at a walk vertex (while the push-offs are
-///   made), 16 bytes per crossed edge, about 60 bytes per crossed edge at the peak (both
-///   families' snapped points, the pushed points are made again each time they are read) and
-///   12 MiB of grid records (one strip of the grid at a time), 17 `m^2` bytes per chunk of
-///   grid cells (at most 256 MiB in all), and 32 `m^2` bytes of results; measured: 100 MB in
-///   all for 524K walk edges, 1.04M crossed edges.
+/// - memory: with [`Faces::Triangles`], `V / 8` bytes and 20 bytes per corner at a walk
+///   vertex (while the push-offs are made); 8 bytes per crossed edge; about 8 MiB for the
+///   grid (one strip at a time; the pushed and snapped points are made again each time they
+///   are read), 17 `m^2` bytes per chunk of grid cells (at most 256 MiB in all), and 32 `m^2`
+///   bytes of results; measured on the 1M-triangle lattice's basis (524K walk edges, 1.04M
+///   crossed edges, [`Faces::Rings`]): the step adds about 20 MiB to the resident set (the
+///   snapped points held and the corners collected, it added 100 MB).
 /// - retries, rare, redo only the failing pairs' cycles.
 ///
 /// Measured on 2 cores, genus-176 lattices: 540 rings of 16 edges in 0.1 s; 452 walks of
@@ -459,11 +498,23 @@ pub fn linking_numbers(
     triangles: &[[u32; 3]],
     cycles: &[Vec<u32>],
 ) -> Result<LinkingNumbers> {
+    linking_numbers_on(positions, Faces::Triangles(triangles), cycles)
+}
+
+/// [`linking_numbers`] on any [`Faces`].
+///
+/// # Errors
+/// As [`linking_forms`].
+pub fn linking_numbers_on(
+    positions: &[[f64; 3]],
+    faces: Faces,
+    cycles: &[Vec<u32>],
+) -> Result<LinkingNumbers> {
     let attempts: Vec<(f64, V3)> = [1.0, EPS_SHRINK]
         .iter()
         .flat_map(|&f| DIRECTIONS.iter().map(move |&d| (REL_EPS * f, d)))
         .collect();
-    linking_numbers_with(positions, triangles, cycles, &attempts)
+    linking_numbers_with(positions, faces, cycles, &attempts)
 }
 
 /// [`linking_numbers`] within a memory bound: the cycles are cut into blocks of at most
@@ -478,14 +529,14 @@ pub fn linking_numbers(
 /// As [`linking_numbers`].
 pub fn linking_numbers_blocked(
     positions: &[[f64; 3]],
-    triangles: &[[u32; 3]],
+    faces: Faces,
     cycles: &[Vec<u32>],
     max_edges: usize,
 ) -> Result<LinkingNumbers> {
     let m = cycles.len();
     let total: usize = cycles.iter().map(Vec::len).sum();
     if total <= max_edges {
-        return linking_numbers(positions, triangles, cycles);
+        return linking_numbers_on(positions, faces, cycles);
     }
     let half = (max_edges / 2).max(1);
     let mut blocks: Vec<Vec<usize>> = vec![Vec::new()];
@@ -517,7 +568,7 @@ pub fn linking_numbers_blocked(
                 blocks[a].iter().chain(&blocks[b]).copied().collect()
             };
             let sub: Vec<Vec<u32>> = ids.iter().map(|&c| cycles[c].clone()).collect();
-            let r = linking_numbers(positions, triangles, &sub)?;
+            let r = linking_numbers_on(positions, faces, &sub)?;
             let k = ids.len();
             for (li, &i) in ids.iter().enumerate() {
                 for (lj, &j) in ids.iter().enumerate() {
@@ -538,13 +589,13 @@ pub fn linking_numbers_blocked(
 /// passes: the first for all pairs, each further one for the pairs still failing.
 fn linking_numbers_with(
     positions: &[[f64; 3]],
-    triangles: &[[u32; 3]],
+    faces: Faces,
     cycles: &[Vec<u32>],
     attempts: &[(f64, V3)],
 ) -> Result<LinkingNumbers> {
     debug_assert!(!attempts.is_empty());
     let m = cycles.len();
-    let prep = prepare(positions, triangles, cycles)?;
+    let prep = prepare(positions, faces, cycles)?;
     // expected[i][j] = c_j . c_i, the value of Lk(c_i, c_j+) - Lk(c_i, c_j-).
     let expected = surface::crossing_counts(&prep.walks, &prep.crossings);
     for i in 0..m {

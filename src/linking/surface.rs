@@ -158,6 +158,71 @@ impl Corners {
         let k = self.hubs.binary_search(&hub).ok()?;
         Some(&self.next[self.starts[k] as usize..self.starts[k + 1] as usize])
     }
+}
+
+/// Where the linking engine turns around a vertex: a surface's own rotation system, or the
+/// corners of a triangle list at the walks' vertices.
+pub(super) enum Rotation<'a> {
+    /// CSR rings: the neighbours of `v`, counterclockwise seen from outside, are
+    /// `link[starts[v]..starts[v + 1]]` (nothing to build: the pipeline's surfaces have them).
+    Rings { starts: &'a [u32], link: &'a [u32] },
+    /// Collected from triangles ([`Corners::build`]).
+    Corners(Corners),
+}
+
+impl Rotation<'_> {
+    /// The ring of `hub`, counterclockwise, when `hub` is a vertex of it.
+    fn ring(&self, hub: u32) -> Option<&[u32]> {
+        match self {
+            Rotation::Rings { starts, link } => {
+                let v = hub as usize;
+                (v + 1 < starts.len()).then(|| &link[starts[v] as usize..starts[v + 1] as usize])
+            }
+            Rotation::Corners(_) => None,
+        }
+    }
+
+    /// The number of faces at `hub` (`None`: in none).
+    fn degree(&self, hub: u32) -> Option<usize> {
+        match self {
+            Rotation::Rings { .. } => self.ring(hub).map(<[u32]>::len).filter(|&d| d > 0),
+            Rotation::Corners(c) => c.fan(hub).map(<[[u32; 2]]>::len),
+        }
+    }
+
+    /// The vertex after `x` turning counterclockwise around `hub`: `(hub, x, after)` is a
+    /// face.
+    fn after(&self, hub: u32, x: u32) -> Option<u32> {
+        match self {
+            Rotation::Rings { .. } => {
+                let r = self.ring(hub)?;
+                let k = r.iter().position(|&y| y == x)?;
+                Some(r[(k + 1) % r.len()])
+            }
+            Rotation::Corners(c) => {
+                let fan = c.fan(hub)?;
+                let k = fan.binary_search_by_key(&x, |c| c[0]).ok()?;
+                Some(fan[k][1])
+            }
+        }
+    }
+
+    /// The third vertices `(cw, ccw)` of the faces `(hub, cw, rim)` and `(hub, rim, ccw)`.
+    pub(super) fn sides(&self, hub: u32, rim: u32) -> Option<(u32, u32)> {
+        match self {
+            Rotation::Rings { .. } => {
+                let r = self.ring(hub)?;
+                let k = r.iter().position(|&y| y == rim)?;
+                Some((r[(k + r.len() - 1) % r.len()], r[(k + 1) % r.len()]))
+            }
+            Rotation::Corners(c) => {
+                let fan = c.fan(hub)?;
+                let ccw = self.after(hub, rim)?;
+                let cw = fan.iter().find(|c| c[1] == rim)?[0];
+                Some((cw, ccw))
+            }
+        }
+    }
 
     /// The left push-off of the reduced closed walk `walk` (cycle number `cycle`, for errors),
     /// as the cyclic sequence of mesh edges it crosses.
@@ -170,27 +235,22 @@ impl Corners {
     /// face, and two consecutive crossings of one edge (in and straight back out) cancel.
     ///
     /// # Complexity
-    /// O(sum of the fan sizes x log degree).
+    /// O(sum of the fan sizes x degree).
     pub(super) fn left_crossings(&self, cycle: usize, walk: &[u32]) -> Result<Vec<Crossing>> {
         let n = walk.len();
         let mut out = Vec::with_capacity(2 * n);
         let mut ring = Vec::new();
         for i in 0..n {
             let (p, v, q) = (walk[(i + n - 1) % n], walk[i], walk[(i + 1) % n]);
-            let fan = self.fan(v).ok_or_else(|| {
+            let degree = self.degree(v).ok_or_else(|| {
                 Error::Internal(format!(
                     "linking: cycle {cycle}: vertex {v} is in no triangle"
                 ))
             })?;
-            let after = |x: u32| {
-                fan.binary_search_by_key(&x, |c| c[0])
-                    .ok()
-                    .map(|k| fan[k][1])
-            };
             // ring = [q, w_1, ..., w_r, p], counterclockwise around v.
             ring.clear();
             ring.push(q);
-            let mut cur = after(q).ok_or_else(|| {
+            let mut cur = self.after(v, q).ok_or_else(|| {
                 Error::Internal(format!(
                     "linking: cycle {cycle}: consecutive vertices {v} and {q} are not joined by \
                      an edge with a triangle on its left (not a mesh edge, or the mesh is not \
@@ -202,14 +262,14 @@ impl Corners {
                 if cur == p {
                     break;
                 }
-                if ring.len() > fan.len() + 1 {
+                if ring.len() > degree + 1 {
                     return Err(Error::Internal(format!(
                         "linking: cycle {cycle}: turning around vertex {v} from {q} never \
                          reaches {p} (the walk's previous vertex): ({p}, {v}) is not a mesh \
                          edge, or the mesh is not a manifold at {v}"
                     )));
                 }
-                cur = after(cur).ok_or_else(|| {
+                cur = self.after(v, cur).ok_or_else(|| {
                     Error::Internal(format!(
                         "linking: cycle {cycle}: the mesh is not closed at edge ({v}, {cur})"
                     ))
@@ -219,8 +279,6 @@ impl Corners {
                 out.push(Crossing {
                     hub: v,
                     rim: ring[k],
-                    cw: ring[k - 1],
-                    ccw: ring[k + 1],
                 });
             }
         }
@@ -230,17 +288,15 @@ impl Corners {
 
 /// One crossing of a left push-off with the mesh edge `(hub, rim)`, which it crosses
 /// turning clockwise around `hub` (seen from outside): from the face `(hub, rim, ccw)` into
-/// the face `(hub, cw, rim)` (both counterclockwise).
+/// the face `(hub, cw, rim)` (both counterclockwise), where `cw` and `ccw` are the
+/// neighbours of `rim` around `hub` ([`Rotation::sides`]). Eight bytes: a long basis crosses
+/// about two edges per walk edge, and the faces are looked up again when a point is made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) struct Crossing {
     /// The walk vertex the push-off is turning around.
     pub hub: u32,
     /// The far end of the crossed edge.
     pub rim: u32,
-    /// The third vertex of the face the push-off enters.
-    pub cw: u32,
-    /// The third vertex of the face the push-off leaves.
-    pub ccw: u32,
 }
 
 impl Crossing {
@@ -285,11 +341,13 @@ fn cancel_returns(seq: Vec<Crossing>) -> Vec<Crossing> {
 pub(super) fn pushed_point(
     positions: &[V3],
     center: V3,
+    rotation: &Rotation,
     c: &Crossing,
     rel: f64,
 ) -> Option<(V3, V3)> {
     let at = |v: u32| sub(positions[v as usize], center);
-    let (h, r, a, b) = (at(c.hub), at(c.rim), at(c.cw), at(c.ccw));
+    let (cw, ccw) = rotation.sides(c.hub, c.rim)?;
+    let (h, r, a, b) = (at(c.hub), at(c.rim), at(cw), at(ccw));
     // Faces (h, a, r) and (h, r, b), counterclockwise: their normals point outward.
     let n1 = cross(sub(a, h), sub(r, h));
     let n2 = cross(sub(r, h), sub(b, h));
@@ -414,21 +472,51 @@ mod tests {
         (p, f)
     }
 
+    /// The CCW rings of a closed triangle list, by chaining each vertex's corners.
+    fn rings(f: &[[u32; 3]]) -> (Vec<u32>, Vec<u32>) {
+        let n = f.iter().flatten().max().map_or(0, |&m| m as usize + 1);
+        let mut corners: Vec<Vec<[u32; 2]>> = vec![Vec::new(); n];
+        for t in f {
+            for k in 0..3 {
+                corners[t[k] as usize].push([t[(k + 1) % 3], t[(k + 2) % 3]]);
+            }
+        }
+        let (mut starts, mut link) = (vec![0u32], Vec::new());
+        for c in &corners {
+            let mut x = c[0][0];
+            for _ in 0..c.len() {
+                link.push(x);
+                x = c.iter().find(|p| p[0] == x).unwrap()[1];
+            }
+            starts.push(link.len() as u32);
+        }
+        (starts, link)
+    }
+
     #[test]
     fn left_push_of_the_equator() {
         let (p, f) = octahedron();
         // The equator 0 -> 2 -> 1 -> 3 turns counterclockwise about +z, so its left side is
         // the top: each vertex's fan there is two faces, one crossed edge, to the apex 4.
         let walk = vec![0, 2, 1, 3];
-        let corners = Corners::build(p.len(), &f, std::slice::from_ref(&walk)).unwrap();
+        let corners =
+            Rotation::Corners(Corners::build(p.len(), &f, std::slice::from_ref(&walk)).unwrap());
         let cs = corners.left_crossings(0, &walk).unwrap();
         let crossed: Vec<(u32, u32)> = cs.iter().map(|c| (c.hub, c.rim)).collect();
         assert_eq!(crossed, vec![(0, 4), (2, 4), (1, 4), (3, 4)]);
         // Entering (hub, cw, rim) from (hub, rim, ccw): at vertex 0 from face (0, 4, 3) into
         // face (0, 2, 4).
-        assert_eq!((cs[0].cw, cs[0].ccw), (2, 3));
+        assert_eq!(corners.sides(cs[0].hub, cs[0].rim), Some((2, 3)));
+        // The same from the rings of the octahedron.
+        let (starts, link) = rings(&f);
+        let rings = Rotation::Rings {
+            starts: &starts,
+            link: &link,
+        };
+        assert_eq!(rings.left_crossings(0, &walk).unwrap(), cs);
+        assert_eq!(rings.sides(0, 4), Some((2, 3)));
         for c in &cs {
-            let (plus, minus) = pushed_point(&p, [0.0; 3], c, 1e-3).unwrap();
+            let (plus, minus) = pushed_point(&p, [0.0; 3], &corners, c, 1e-3).unwrap();
             // Above the edge midpoint, outward (away from the origin) and inward.
             assert!(norm(plus) > norm(minus));
             let mid = scale(add(p[c.hub as usize], p[c.rim as usize]), 0.5);
@@ -445,7 +533,7 @@ mod tests {
         // every intersection number on a sphere.
         let meridian = vec![0, 4, 1, 5];
         let walks = vec![walk.clone(), meridian.clone()];
-        let corners = Corners::build(p.len(), &f, &walks).unwrap();
+        let corners = Rotation::Corners(Corners::build(p.len(), &f, &walks).unwrap());
         let crossings: Vec<Vec<Crossing>> = walks
             .iter()
             .enumerate()
@@ -460,7 +548,8 @@ mod tests {
         let (p, f) = octahedron();
         // 0 and 1 are opposite: not an edge.
         let walk = vec![0, 1, 2];
-        let corners = Corners::build(p.len(), &f, std::slice::from_ref(&walk)).unwrap();
+        let corners =
+            Rotation::Corners(Corners::build(p.len(), &f, std::slice::from_ref(&walk)).unwrap());
         let err = corners.left_crossings(7, &walk).unwrap_err().to_string();
         assert!(
             err.contains("cycle 7") && err.contains("not joined"),
@@ -468,7 +557,9 @@ mod tests {
         );
         // An open mesh: drop a face.
         let walk = vec![0, 2, 1, 3];
-        let corners = Corners::build(p.len(), &f[1..], std::slice::from_ref(&walk)).unwrap();
+        let corners = Rotation::Corners(
+            Corners::build(p.len(), &f[1..], std::slice::from_ref(&walk)).unwrap(),
+        );
         assert!(corners.left_crossings(0, &walk).is_err());
         // A flipped face duplicates a directed edge.
         let mut g = f.clone();

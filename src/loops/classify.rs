@@ -45,7 +45,13 @@ pub fn classify(
     basis: &[Vec<u32>],
     genus: usize,
 ) -> Result<Classified> {
-    classify_bounded(positions, triangles, basis, genus, usize::MAX)
+    classify_bounded(
+        positions,
+        linking::Faces::Triangles(triangles),
+        basis,
+        genus,
+        usize::MAX,
+    )
 }
 
 /// [`classify`] with the linking numbers computed in blocks of at most `max_edges` walk
@@ -55,7 +61,7 @@ pub fn classify(
 /// As [`classify`].
 pub fn classify_bounded(
     positions: &[[f64; 3]],
-    triangles: &[[u32; 3]],
+    faces: linking::Faces,
     basis: &[Vec<u32>],
     genus: usize,
     max_edges: usize,
@@ -66,8 +72,7 @@ pub fn classify_bounded(
             "{m} basis loops for genus {genus}"
         )));
     }
-    let forms =
-        linking::linking_numbers_blocked(positions, triangles, basis, max_edges)?.forms()?;
+    let forms = linking::linking_numbers_blocked(positions, faces, basis, max_edges)?.forms()?;
     if z2::rank(&forms.intersection) != m {
         return Err(Error::Internal(
             "the lifted and dual loops are not a basis of H1 (singular intersection form)".into(),

@@ -122,7 +122,7 @@ impl Classes {
         let store = s.store();
         let nv = s.vertex_count();
         let nh = s.link.len();
-        let nf = s.triangles.len();
+        let nf = s.face_count();
         let link: &[u32] = &s.link;
         // The face left of half-edge `h` leaving `v`: its id and its corner at its smallest
         // vertex (the half-edge, and that vertex).

@@ -88,10 +88,17 @@ impl Surface {
         self.link_start[v as usize]..self.link_start[v as usize + 1]
     }
 
+    /// The number of faces: a third of the half-edges, so that it stays known once
+    /// `triangles` is dropped (the pipeline drops it after extraction: only the rings are
+    /// needed later).
+    pub fn face_count(&self) -> usize {
+        self.link.len() / 3
+    }
+
     /// The genus, from the Euler characteristic of a closed orientable surface.
     pub fn genus(&self) -> u32 {
         let chi =
-            self.vertex_count() as i64 - self.link.len() as i64 / 2 + self.triangles.len() as i64;
+            self.vertex_count() as i64 - self.link.len() as i64 / 2 + self.face_count() as i64;
         ((2 - chi) / 2) as u32
     }
 
