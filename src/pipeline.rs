@@ -363,15 +363,18 @@ fn component_loops(
     observer.begin(Phase::Lift, faces);
     let cycles = loops::cycle_basis(&graph, rank);
     let initial = loops::lift(&surface, &graph, order, rank, &cycles);
+    // The sweep order is the identity from here on (rank[v] = v): nothing of the mesh's
+    // size is kept beyond the surface.
+    drop((identity, cycles, graph));
     observer.advance(faces);
     observer.begin(Phase::Link, 2 * genus as u64);
+    let saddles = initial.saddles;
     let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
-    // Linking memory: about 200 bytes per walk edge at the peak (measured; 400 leaves room), kept within the
-    // store's working memory.
-    let max_edges = surface
-        .store()
-        .working_memory()
-        .map_or(usize::MAX, |b| (b / 400).max(1 << 12) as usize);
+    // Linking memory: about 40 bytes per walk edge and 8 MiB for the grid at the peak
+    // (measured; 100 leaves room), kept within the store's working memory.
+    let max_edges = surface.store().working_memory().map_or(usize::MAX, |b| {
+        (b.saturating_sub(8 << 20) / 100).max(1 << 12) as usize
+    });
     let classified = classify::classify_bounded(
         &surface.positions,
         crate::linking::Faces::Rings {
@@ -382,6 +385,7 @@ fn component_loops(
         genus as usize,
         max_edges,
     )?;
+    drop(basis);
     let mut handles: Vec<Vec<Vec<u32>>> = classified.handles.into_iter().map(|c| c.walks).collect();
     let mut tunnels: Vec<Vec<Vec<u32>>> = classified.tunnels.into_iter().map(|c| c.walks).collect();
     if let Some(options) = tighten_options {
@@ -391,14 +395,10 @@ fn component_loops(
         let ann = tighten::Classes::new(&surface);
         observer.advance(faces);
         observer.begin(Phase::Tighten, 0);
-        let lowest = |l: &Vec<Vec<u32>>| {
-            l.iter()
-                .flatten()
-                .copied()
-                .min_by_key(|&v| rank[v as usize])
-        };
+        // The lowest point: the smallest sweep position, the local id itself.
+        let lowest = |l: &Vec<Vec<u32>>| l.iter().flatten().copied().min();
         for family in [&mut handles, &mut tunnels] {
-            let mut seeds = initial.saddles.clone();
+            let mut seeds = saddles.clone();
             seeds.extend(family.iter().filter_map(lowest));
             let t = tighten::tighten_observed(&surface, &ann, family, &seeds, options, observer);
             report.tighten_rounds = report.tighten_rounds.max(t.rounds);
