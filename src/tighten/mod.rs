@@ -258,25 +258,29 @@ struct Node {
     edge: u32,
     /// Position in `settled` (`u32::MAX`: not settled).
     slot: u32,
+    /// The entry of the tree path's classes in `class` and `proj`, shared with the parent
+    /// when the edge from it has class zero (most edges: a few per cent carry a class).
+    cls: u32,
 }
 
 /// Scratch arrays of one shortest-path tree, reused across trees of a thread; only the
 /// entries of `touched` are valid and reset.
 ///
 /// The only per-vertex array is `at`, 4 bytes per vertex from the surface's store; what a
-/// vertex of the tree needs (its distance, parent, and settling order) lives in `nodes`, one
-/// entry per vertex reached, and the classes of the tree paths (the bulk: `8 * (words +
-/// pwords)` bytes each) only for the settled vertices, indexed by settling order. So a
-/// tree's memory follows its radius, not the mesh, and two threads' trees on a 1M-vertex
-/// mesh cost 8 bytes per vertex instead of 40.
+/// vertex of the tree needs (its distance, parent, settling order and classes) lives in
+/// `nodes`, 24 bytes per vertex reached, and the classes of the tree paths (`8 * (words +
+/// pwords)` bytes each) once per settled vertex whose parent edge has a non-zero class,
+/// shared down the tree otherwise. So a tree's memory follows its radius, not the mesh:
+/// two threads' trees on a 1M-vertex mesh cost 8 bytes per vertex instead of 40, and a
+/// ball of 90K vertices on the genus-176 lattice 2.5 MB instead of 9 MB.
 struct Scratch {
     /// Index in `nodes` of each vertex reached (`u32::MAX`: not reached).
     at: Array<u32>,
     nodes: Vec<Node>,
-    /// Full class of the tree path to each settled vertex, by slot (a store array: a ball
-    /// of millions of vertices on a huge mesh spills rather than exhausting the budget).
+    /// Full classes of tree paths, by [`Node::cls`] (a store array: a ball of millions of
+    /// vertices on a huge mesh spills rather than exhausting the budget).
     class: Array<u64>,
-    /// Projected class of the tree path to each settled vertex, by slot.
+    /// Projected classes of tree paths, by [`Node::cls`].
     proj: Array<u64>,
     /// The vertex of each entry of `nodes`.
     touched: Vec<u32>,
@@ -357,6 +361,7 @@ impl Scratch {
             parent: UNSEEN,
             edge: 0,
             slot: UNSEEN,
+            cls: 0,
         });
         touched.push(root);
         heap.push(Queued(0.0, root));
@@ -368,6 +373,7 @@ impl Scratch {
                 parent: p,
                 edge: e,
                 slot,
+                ..
             } = nodes[tx];
             if slot != UNSEEN || d > dist {
                 continue;
@@ -395,26 +401,23 @@ impl Scratch {
                     pclass.push(0);
                 }
             } else {
-                let pi = nodes[at[p as usize] as usize].slot as usize;
-                let a = ann.class_of(e);
-                for (k, &x) in a.iter().enumerate() {
-                    let y = class[pi * w + k] ^ x;
-                    class.push(y);
-                }
-                match ann.row(e) {
+                let pi = nodes[at[p as usize] as usize].cls as usize;
+                nodes[tx].cls = match ann.row(e) {
+                    // A zero edge: the parent's path classes.
+                    None => pi as u32,
                     Some(r) => {
+                        let a = ann.row_class(r);
+                        for (k, &x) in a.iter().enumerate() {
+                            let y = class[pi * w + k] ^ x;
+                            class.push(y);
+                        }
                         for k in 0..pw {
                             let y = pclass[pi * pw + k] ^ pedge[r * pw + k];
                             pclass.push(y);
                         }
+                        (class.len() / w.max(1) - 1) as u32
                     }
-                    None => {
-                        for k in 0..pw {
-                            let y = pclass[pi * pw + k];
-                            pclass.push(y);
-                        }
-                    }
-                }
+                };
             }
             let px = positions[xi];
             for h in starts[xi]..starts[xi + 1] {
@@ -432,6 +435,7 @@ impl Scratch {
                         parent: x,
                         edge: h,
                         slot: UNSEEN,
+                        cls: 0,
                     });
                     touched.push(y);
                     heap.push(Queued(nd, y));
@@ -478,7 +482,7 @@ fn candidates(
     for &u in &t.settled {
         let ui = u as usize;
         let nu = nodes[at[ui] as usize];
-        let (du, su) = (nu.dist, nu.slot as usize);
+        let (du, su) = (nu.dist, nu.cls as usize);
         for h in starts[ui]..starts[ui + 1] {
             let v = link[h as usize];
             let vi = v as usize;
@@ -495,7 +499,7 @@ fn candidates(
                 continue;
             }
             let e = h;
-            let sv = nv.slot as usize;
+            let sv = nv.cls as usize;
             // In the span iff the projection vanishes.
             let pe = |k: usize| ann.row(e).map_or(0, |r| pedge[r * pw + k]);
             if (0..pw).any(|k| t.proj[su * pw + k] ^ t.proj[sv * pw + k] ^ pe(k) != 0) {
