@@ -22,7 +22,8 @@
 //! # Memory
 //! Kept: 1/4 byte per half-edge for the bitmap and its ranks, 4 bytes per half-edge with a
 //! non-zero class, `8 * ceil(2g / 64)` bytes per edge with a non-zero class. While built:
-//! 20 bytes per face and a list of the dual paths' edges (8 bytes per step).
+//! 12 bytes per face, the breadth-first front, and a list of the dual paths' edges (8 bytes
+//! per step).
 
 use crate::storage::Array;
 use crate::topology::surface::Surface;
@@ -183,20 +184,17 @@ impl Classes {
         let mut up: Array<u32> = store.filled(nf, NONE);
         let mut in_cotree = RankedBits::new(nh);
         {
-            // Each queued face as its corner (half-edge, vertex).
-            let mut queue: Array<[u32; 2]> = store.with_capacity(nf);
+            // Each queued face as its corner (half-edge, vertex); a FIFO holds only the
+            // breadth-first front, not every face (8 bytes a face).
+            let mut queue: std::collections::VecDeque<[u32; 2]> = Default::default();
             for a in 0..nv as u32 {
                 for hc in s.half_edges(a) {
                     if !corners.contains(hc) || depth[corners.rank(hc) as usize] != NONE {
                         continue;
                     }
                     depth[corners.rank(hc) as usize] = 0;
-                    queue.clear();
-                    queue.push([hc, a]);
-                    let mut head = 0;
-                    while head < queue.len() {
-                        let [hc, a] = queue[head];
-                        head += 1;
+                    queue.push_back([hc, a]);
+                    while let Some([hc, a]) = queue.pop_front() {
                         let f = corners.rank(hc);
                         let (b, c) = (link[hc as usize], link[next(s, a, hc) as usize]);
                         for (x, y) in [(a, b), (b, c), (c, a)] {
@@ -213,7 +211,7 @@ impl Classes {
                                 up[g] = if x < y { side } else { back };
                                 in_cotree.set(side);
                                 in_cotree.set(back);
-                                queue.push([gc, ga]);
+                                queue.push_back([gc, ga]);
                             }
                         }
                     }
