@@ -285,45 +285,55 @@ fn extract_all_consistent(mesh: &Mesh, direction: [f64; 3]) -> Option<Vec<Surfac
     }
     let d = direction;
     let height = |p: &[f64; 3]| p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
-    let keys: Array<[u64; 2]> = store.collect(
-        (0..nv)
-            .filter(|&v| degree[v] > 0)
-            .map(|v| [height_key(height(&points[v])), v as u64]),
-    );
-    // Made in increasing id, so a stable sort by height breaks ties by id.
+    // Sized first: grown by doubling, the array would be copied and faulted in twice over.
+    let mut keys: Array<[u64; 2]> = store.zeroed(degree.iter().filter(|&&d| d > 0).count());
+    for (k, v) in keys.iter_mut().zip((0..nv).filter(|&v| degree[v] > 0)) {
+        // The degree rides along in the low half (ids are unique, so it never decides the
+        // order), which spares a random read of `degree` per vertex in sweep order.
+        *k = [
+            height_key(height(&points[v])),
+            (v as u64) << 32 | degree[v] as u64,
+        ];
+    }
+    // Sorted as pairs, so that ties of height break by id.
     let keys = if keys.len() as u64 * 16 <= store.run_bytes() {
-        sort::radix_sort_by_first(keys)
+        sort::sort_pairs(keys)
     } else {
         sort::sort_records(keys, store.run_bytes())
     };
     let n = keys.len();
-    let order: Array<u32> = store.from_fn(n, |i| keys[i][1] as u32);
-    drop(keys);
+    let order: Array<u32> = store.from_fn(n, |i| (keys[i][1] >> 32) as u32);
     let mut rank: Array<u32> = store.filled(nv, u32::MAX);
     let mut link_start: Array<u32> = store.zeroed(n + 1);
     {
         let (rank, start): (&mut [u32], &mut [u32]) = (&mut rank, &mut link_start);
-        for (i, &v) in order.iter().enumerate() {
-            rank[v as usize] = i as u32;
-            start[i + 1] = start[i] + degree[v as usize];
+        for (i, k) in keys.iter().enumerate() {
+            rank[(k[1] >> 32) as usize] = i as u32;
+            start[i + 1] = start[i] + k[1] as u32;
         }
     }
-    drop(degree);
+    drop(keys);
 
     // Faces in sweep positions, bucketed by the block of their lowest vertex.
     const BLOCK: u32 = 14;
-    let faces = {
+    let nblocks = (n >> BLOCK) + 1;
+    let (faces, bounds, reach) = {
         let rank: &[u32] = &rank;
         let swept = |t: &[u32; 3]| t.map(|v| rank[v as usize]);
         let block = |s: &[u32; 3]| (s[0].min(s[1]).min(s[2]) >> BLOCK) as usize;
-        let nblocks = (n >> BLOCK) + 1;
         let mut bucket = vec![0usize; nblocks + 1];
+        // The highest vertex of a face in each bucket: how far up its pairs reach.
+        let mut reach = vec![0u32; nblocks];
         for t in triangles.iter().filter(|t| proper(t)) {
-            bucket[block(&swept(t)) + 1] += 1;
+            let s = swept(t);
+            let b = block(&s);
+            bucket[b + 1] += 1;
+            reach[b] = reach[b].max(s[0].max(s[1]).max(s[2]));
         }
         for b in 0..nblocks {
             bucket[b + 1] += bucket[b];
         }
+        let bounds = bucket.clone();
         let mut faces: Array<[u32; 3]> = store.zeroed(bucket[nblocks]);
         let out: &mut [[u32; 3]] = &mut faces;
         for t in triangles.iter().filter(|t| proper(t)) {
@@ -332,69 +342,112 @@ fn extract_all_consistent(mesh: &Mesh, direction: [f64; 3]) -> Option<Vec<Surfac
             out[*at] = s;
             *at += 1;
         }
-        faces
+        (faces, bounds, reach)
     };
 
     // (from, to) successor pairs per vertex, from << 32 | to: face (a, b, c) says that
-    // around a, b is followed by c. Then chained into rings.
+    // around a, b is followed by c. Then chained into rings, block by block: once the faces
+    // of buckets 0..=b are in, every vertex of block b has all its pairs (its faces' lowest
+    // vertices are not above it). So the pairs only need to be held from the lowest vertex
+    // not yet chained up to the highest vertex reached so far: a window of the half-edges,
+    // kept in a ring buffer that stays in cache, instead of 8 bytes per half-edge written to
+    // fresh memory and read back.
     let start: &[u32] = &link_start;
-    let mut pairs: Array<u64> = store.zeroed(start[n] as usize);
+    let half_edges = start[n] as usize;
+    let mut window = 0usize;
+    let mut top = 0u32;
+    for (b, &r) in reach.iter().enumerate() {
+        top = top.max(r);
+        let first = (b << BLOCK).min(n);
+        window = window.max((start[(top as usize + 1).min(n)] - start[first]) as usize);
+    }
+    let cap = window.next_power_of_two();
+    // Where the window is no smaller than the array (a mesh with faces that span most of the
+    // sweep), the pairs are indexed directly.
+    let (cap, mask) = if cap < half_edges {
+        (cap, cap - 1)
+    } else {
+        (half_edges, usize::MAX)
+    };
+    let mut pairs: Array<u64> = store.zeroed(cap);
+    let mut link: Array<u32> = store.zeroed(half_edges);
     {
         let pairs: &mut [u64] = &mut pairs;
-        let mut fill: Array<u32> = store.from_fn(n, |i| start[i]);
+        // The degrees are spent: their array holds the fill positions.
+        let mut fill = degree;
+        fill.truncate(n);
+        fill.copy_from_slice(&start[..n]);
         let fill: &mut [u32] = &mut fill;
-        for s in faces.iter() {
-            for k in 0..3 {
-                let v = s[k] as usize;
-                pairs[fill[v] as usize] = (s[(k + 1) % 3] as u64) << 32 | s[(k + 2) % 3] as u64;
-                fill[v] += 1;
-            }
-        }
-    }
-    drop(faces);
-    let mut link: Array<u32> = store.zeroed(pairs.len());
-    {
         let (ring_out, order): (&mut [u32], &[u32]) = (&mut link, &order);
-        for v in 0..n {
-            let range = start[v] as usize..start[v + 1] as usize;
-            chain(&mut pairs[range.clone()], order, &mut ring_out[range])?;
+        let mut wrapped: Vec<u64> = Vec::new();
+        for b in 0..nblocks {
+            for s in &faces[bounds[b]..bounds[b + 1]] {
+                for k in 0..3 {
+                    let v = s[k] as usize;
+                    pairs[fill[v] as usize & mask] =
+                        (s[(k + 1) % 3] as u64) << 32 | s[(k + 2) % 3] as u64;
+                    fill[v] += 1;
+                }
+            }
+            for v in (b << BLOCK).min(n)..((b + 1) << BLOCK).min(n) {
+                let range = start[v] as usize..start[v + 1] as usize;
+                let lo = range.start & mask;
+                let group = if lo + range.len() <= cap {
+                    &mut pairs[lo..lo + range.len()]
+                } else {
+                    wrapped.clear();
+                    wrapped.extend_from_slice(&pairs[lo..]);
+                    wrapped.extend_from_slice(&pairs[..range.len() - (cap - lo)]);
+                    &mut wrapped[..]
+                };
+                chain(group, order, &mut ring_out[range])?;
+            }
         }
     }
     drop(pairs);
     let mut positions: Array<[f64; 3]> = store.zeroed(n);
     {
-        let out: &mut [[f64; 3]] = &mut positions;
-        for (g, &i) in rank.iter().enumerate() {
-            if i != u32::MAX {
-                out[i as usize] = points[g];
-            }
+        // Gathered rather than scattered: random reads overlap, random writes to fresh
+        // memory do not.
+        for (p, &g) in positions.iter_mut().zip(order.iter()) {
+            *p = points[g as usize];
         }
     }
     let (count, comp) = components_in_sweep_order(&store, triangles, &rank, &link_start, &link);
     drop(rank);
 
-    let parts: Vec<Parts> = if count == 1 {
+    // One component: the bucketed faces' array takes its triangles (as many: one per three
+    // half-edges), which spares faulting in a fresh one.
+    let (parts, mut spare): (Vec<Parts>, _) = if count == 1 {
         drop(comp);
-        vec![(order, positions, link_start, link)]
+        (vec![(order, positions, link_start, link)], Some(faces))
     } else {
-        split_components(&store, count, &comp, &order, &positions, &link_start, &link)
+        drop(faces);
+        let parts = split_components(&store, count, &comp, &order, &positions, &link_start, &link);
+        (parts, None)
     };
     let mut out = Vec::with_capacity(parts.len());
     for (global, positions, link_start, mut link) in parts {
         let n = global.len();
-        // Each face once, from its smallest vertex, counter-clockwise as the ring says.
-        let mut triangles: Array<[u32; 3]> = store.with_capacity(link.len() / 3);
+        // Each face once, from its smallest vertex, counter-clockwise as the ring says: each
+        // face has one smallest vertex, so there are exactly a third as many as half-edges.
+        let mut triangles: Array<[u32; 3]> = match spare.take() {
+            Some(faces) if faces.len() == link.len() / 3 => faces,
+            _ => store.zeroed(link.len() / 3),
+        };
         {
             let (start, ring_of): (&[u32], &[u32]) = (&link_start, &link);
+            let mut next = triangles.iter_mut();
             for v in 0..n as u32 {
                 let ring = &ring_of[start[v as usize] as usize..start[v as usize + 1] as usize];
                 for k in 0..ring.len() {
                     let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
                     if v < a && v < b {
-                        triangles.push([v, a, b]);
+                        *next.next().expect("a face per three half-edges") = [v, a, b];
                     }
                 }
             }
+            debug_assert!(next.next().is_none());
         }
         orient_outward(&positions, &mut triangles, &link_start, &mut link);
         out.push(Surface {
