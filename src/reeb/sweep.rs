@@ -18,7 +18,8 @@
 //! halves are walked in step until the smaller closes, and only it is relabelled).
 //!
 //! Only the level set is held: memory follows the largest level set (a few times sqrt(n)
-//! edges on real meshes), plus one slot per half-edge for the edge-to-list map.
+//! edges on real meshes), plus the edge-to-list map: a slot per half-edge, or in local-id
+//! order (the pipeline's) a ring buffer of slots over the half-edges a level set spans.
 
 use super::{NodeKind, ReebArc, ReebGraph, ReebNode};
 use crate::storage::Array;
@@ -97,9 +98,20 @@ pub struct Sweep<'a> {
     link_start: &'a [u32],
     items: Vec<Item>,
     free_items: Vec<u32>,
-    /// Per half-edge `v -> w` with `w` below `v`: the list item of edge `vw`, plus one (0
-    /// where none is stored, so that the array starts as zeros and needs no filling).
+    /// Per half-edge `v -> w` with `w` above `v`: the list item of edge `vw`, plus one (0
+    /// where none is stored, so that the array starts as zeros and needs no filling); at
+    /// index `h & slot_mask`.
     item_of: Array<u32>,
+    /// `usize::MAX` (one slot per half-edge), or when the sweep runs in local-id order, one
+    /// less than a power of two no smaller than the half-edges between any vertex's first and
+    /// its highest neighbour's last: then a half-edge's slot is not reused before its item is
+    /// read, and `item_of` is a ring buffer that stays in cache instead of 4 bytes per
+    /// half-edge of fresh memory.
+    slot_mask: usize,
+    /// Whether `rank` is the identity, so that heights compare as local ids.
+    identity: bool,
+    /// Room for the lower items of a regular vertex.
+    scratch: Vec<u32>,
     contours: Vec<Contour>,
     free_contours: Vec<u32>,
     live: usize,
@@ -114,20 +126,53 @@ pub struct Sweep<'a> {
 /// # Complexity
 /// O(n) list updates for regular vertices; a merge or split costs the size of the smaller
 /// contour involved, a multiple saddle the size of the contours it touches. Memory: the
-/// level set, plus 4 bytes per half-edge.
+/// level set, plus 4 bytes per half-edge (in local-id order, per half-edge of the widest
+/// span from a vertex to its highest neighbour).
 pub fn run(
     surface: &Surface,
     order: &[u32],
     rank: &[u32],
     lifting: Option<Lifting>,
 ) -> (ReebGraph, SweepStats, Option<Lifting>) {
+    let (link, link_start): (&[u32], &[u32]) = (&surface.link, &surface.link_start);
+    let identity = order.iter().enumerate().all(|(i, &v)| v as usize == i);
+    let slot_mask = if identity {
+        // An item is written at v -> w when v is swept and read when w is; in between, only
+        // the slots of the vertices from v to w are written.
+        let mut window = 0;
+        for v in 0..link_start.len() - 1 {
+            let (a, b) = (link_start[v] as usize, link_start[v + 1] as usize);
+            let top = link[a..b]
+                .iter()
+                .copied()
+                .max()
+                .map_or(v, |w| (w as usize).max(v));
+            window = window.max(link_start[top + 1] as usize - a);
+        }
+        let cap = window.next_power_of_two();
+        if cap < link.len() {
+            cap - 1
+        } else {
+            usize::MAX
+        }
+    } else {
+        usize::MAX
+    };
+    let slots = if slot_mask == usize::MAX {
+        link.len()
+    } else {
+        slot_mask + 1
+    };
     let mut sweep = Sweep {
         rank,
-        link: &surface.link,
-        link_start: &surface.link_start,
+        link,
+        link_start,
         items: Vec::new(),
         free_items: Vec::new(),
-        item_of: surface.store().zeroed(surface.link.len()),
+        item_of: surface.store().zeroed(slots),
+        slot_mask,
+        identity,
+        scratch: Vec::new(),
         contours: Vec::new(),
         free_contours: Vec::new(),
         live: 0,
@@ -220,7 +265,7 @@ impl<'a> Sweep<'a> {
             let it = self.alloc_item(v, w);
             self.items[it as usize].contour = contour;
             // Stored at v -> w; w finds it through `lower_item` when it sweeps its lower star.
-            self.item_of[h] = it + 1;
+            self.item_of[h & self.slot_mask] = it + 1;
             if last == NIL {
                 first = it;
             } else {
@@ -258,7 +303,7 @@ impl<'a> Sweep<'a> {
             .iter()
             .position(|&x| x == v)
             .expect("a closed manifold surface has both half-edges of each edge");
-        self.item_of[a + k].wrapping_sub(1)
+        self.item_of[(a + k) & self.slot_mask].wrapping_sub(1)
     }
 
     /// Relabels the cycle through `start` with `contour`; returns its length.
@@ -326,13 +371,23 @@ impl<'a> Sweep<'a> {
     fn step(&mut self, v: u32) {
         let nb = self.ring(v);
         let d = nb.len();
-        let rv = self.rank[v as usize];
+        let rv = if self.identity {
+            v
+        } else {
+            self.rank[v as usize]
+        };
         if d <= 64 {
             // The common case without allocation: the lower link as a bit mask; a regular
             // vertex has one run, i.e. one lower slot whose predecessor is upper.
             let mut mask = 0u64;
-            for (j, &w) in nb.iter().enumerate() {
-                mask |= ((self.rank[w as usize] < rv) as u64) << j;
+            if self.identity {
+                for (j, &w) in nb.iter().enumerate() {
+                    mask |= ((w < v) as u64) << j;
+                }
+            } else {
+                for (j, &w) in nb.iter().enumerate() {
+                    mask |= ((self.rank[w as usize] < rv) as u64) << j;
+                }
             }
             let full = if d == 64 { u64::MAX } else { (1u64 << d) - 1 };
             let prev = ((mask << 1) | (mask >> (d - 1))) & full;
@@ -416,17 +471,18 @@ impl<'a> Sweep<'a> {
     fn regular(&mut self, v: u32, low: Run, up: Run) {
         let base = self.link_start[v as usize] as usize;
         let d = self.ring(v).len();
-        let item_at = |j: usize| self.lower_item(v, base + (low.start + j) % d);
-        let first = item_at(0);
-        let last = item_at(low.len - 1);
+        // Each lower item found once (a scan of the lower neighbour's ring each).
+        let mut lows = std::mem::take(&mut self.scratch);
+        lows.clear();
+        lows.extend((0..low.len).map(|j| self.lower_item(v, base + (low.start + j) % d)));
+        let (first, last) = (lows[0], lows[low.len - 1]);
         let start = self.items[first as usize].prev;
         let end = self.items[last as usize].next;
         let c = self.items[first as usize].contour;
         self.debug_check_run(v, low, start, end);
         // The tracked edge of a lifted path may be consumed here: the path steps up to v.
         let mut advanced = NIL;
-        for j in 0..low.len {
-            let it = self.lower_item(v, base + (low.start + j) % d);
+        for &it in &lows {
             if let Some(l) = &mut self.lifting {
                 let a = l.tracker_of[it as usize];
                 if a != NIL {
@@ -437,6 +493,7 @@ impl<'a> Sweep<'a> {
             }
             self.free_item(it);
         }
+        self.scratch = lows;
         let (ufirst, ulast) = self.upper_items(v, up, c);
         self.link(start, ufirst);
         self.link(ulast, end);
