@@ -190,6 +190,16 @@ pub fn run(
     (sweep.graph, sweep.stats, sweep.lifting)
 }
 
+/// Slot `i < 2d` of a ring of `d` slots: a subtraction, where `%` would divide on every item.
+#[inline]
+fn wrap(i: usize, d: usize) -> usize {
+    if i >= d {
+        i - d
+    } else {
+        i
+    }
+}
+
 /// A run of consecutive link slots `start..start + len` (cyclic) around a vertex.
 #[derive(Debug, Clone, Copy)]
 struct Run {
@@ -260,7 +270,7 @@ impl<'a> Sweep<'a> {
         let d = self.ring(v).len();
         let (mut first, mut last) = (NIL, NIL);
         for j in (0..run.len).rev() {
-            let h = base + (run.start + j) % d;
+            let h = base + wrap(run.start + j, d);
             let w = self.link[h];
             let it = self.alloc_item(v, w);
             self.items[it as usize].contour = contour;
@@ -287,7 +297,7 @@ impl<'a> Sweep<'a> {
         let base = self.link_start[v as usize] as usize;
         let d = self.ring(v).len();
         (0..run.len)
-            .map(|j| self.lower_item(v, base + (run.start + j) % d))
+            .map(|j| self.lower_item(v, base + wrap(run.start + j, d)))
             .collect()
     }
 
@@ -474,7 +484,7 @@ impl<'a> Sweep<'a> {
         // Each lower item found once (a scan of the lower neighbour's ring each).
         let mut lows = std::mem::take(&mut self.scratch);
         lows.clear();
-        lows.extend((0..low.len).map(|j| self.lower_item(v, base + (low.start + j) % d)));
+        lows.extend((0..low.len).map(|j| self.lower_item(v, base + wrap(low.start + j, d))));
         let (first, last) = (lows[0], lows[low.len - 1]);
         let start = self.items[first as usize].prev;
         let end = self.items[last as usize].next;

@@ -46,43 +46,72 @@ pub fn sort_records<T: Pod + Ord + Send>(mut records: Array<T>, run_bytes: u64) 
 
 /// Sorts `records` in lexicographic order.
 ///
-/// A most-significant-digit radix sort that adapts to the keys: each pass scatters a range of
-/// records by the top bits of their first word's offset from the range's smallest first word,
-/// into buckets of a few dozen records on average; a bucket that came out larger (the keys
-/// are skewed there) gets a pass of its own over its narrower span, and small buckets are
-/// sorted by comparisons. Only the first pass runs over the whole array; the later ones run
-/// within one bucket, in cache. The heights of a mesh span a narrow range of float bits, so a
-/// least-significant-digit radix sort needs five or six passes over the whole array (each a
-/// read and a scattered write of all of it) where this needs one. The float bits are not
-/// spread evenly (heights near zero take up most of the key space), which is why the passes
-/// adapt.
+/// A most-significant-digit radix sort that adapts to the keys: a pass scatters a range of
+/// records by the top bits of their first word's offset from the range's smallest first word.
+/// The first pass, over the whole array, makes buckets of a few dozen records on average; each
+/// bucket of more than a few records then gets a pass of its own over its narrower span, in
+/// cache, into twice as many buckets as it has records (which also copes with keys that are
+/// skewed there); the last few records of a bucket are sorted by insertion. The heights of a
+/// mesh span a narrow range of float bits, so a least-significant-digit radix sort needs five
+/// or six passes over the whole array (each a read and a scattered write of all of it) where
+/// this needs one. The float bits are not spread evenly (heights near zero take up most of the
+/// key space), which is why the passes adapt and why [`sort_pairs_spread`] exists.
 ///
 /// # Complexity
 /// O(n) time for spread-out keys, at worst O(n log n) plus a pass per bit of key; a second
 /// array of `records`' size, from the same store.
-pub fn sort_pairs(mut records: Array<[u64; 2]>) -> Array<[u64; 2]> {
+pub fn sort_pairs(records: Array<[u64; 2]>) -> Array<[u64; 2]> {
+    sort_pairs_spread(records, |x| x)
+}
+
+/// [`sort_pairs`] with the first pass by `spread` of the first words, which must not decrease
+/// as they increase: a map that spreads the caller's keys more evenly than their bits do
+/// (heights, linearly in their value), so that the first pass alone leaves buckets small
+/// enough to finish within a few kilobytes each.
+pub fn sort_pairs_spread(
+    mut records: Array<[u64; 2]>,
+    spread: impl Fn(u64) -> u64,
+) -> Array<[u64; 2]> {
     let n = records.len();
     // The bucket heads are 32-bit, to keep them in cache.
     if n <= SMALL || n >= u32::MAX as usize {
         records.sort_unstable_by_key(wide);
         return records;
     }
-    let Some(pass) = Pass::plan(&records, TOP_BITS) else {
-        records.sort_unstable_by_key(|r| r[1]);
+    let key = |r: &[u64; 2]| spread(r[0]);
+    // About 32 records per bucket, at most 2^TOP_BITS buckets: their write heads stay in
+    // cache while the records stream from and to memory.
+    let bits = log2(n).saturating_sub(5).min(TOP_BITS);
+    let Some(pass) = Pass::plan(&records, bits, key) else {
+        // One bucket: the later passes find the spread of the keys themselves.
+        let mut scratch: Array<[u64; 2]> = records.store().zeroed(n);
+        sort_within(&mut records, &mut scratch);
         return records;
     };
     let mut out: Array<[u64; 2]> = records.store().zeroed(n);
-    let bounds = pass.scatter(&records, &mut out);
-    // The input is now free: the later passes use it as their scratch space.
-    for w in bounds.windows(2) {
-        let range = w[0] as usize..w[1] as usize;
-        sort_within(&mut out[range.clone()], &mut records[range]);
+    let bounds = pass.scatter(&records, &mut out, key);
+    let largest = bounds.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0) as usize;
+    if largest <= 1 << 16 {
+        // Scratch space that stays in cache; the input's pages would each be a miss.
+        drop(records);
+        let mut scratch = vec![[0u64; 2]; largest];
+        for w in bounds.windows(2) {
+            let range = w[0] as usize..w[1] as usize;
+            let len = range.len();
+            sort_within(&mut out[range], &mut scratch[..len]);
+        }
+    } else {
+        // Skewed keys: the input is free, and the later passes use it as their scratch.
+        for w in bounds.windows(2) {
+            let range = w[0] as usize..w[1] as usize;
+            sort_within(&mut out[range.clone()], &mut records[range]);
+        }
     }
     out
 }
 
-/// Below this many records a comparison sort is faster than a pass.
-const SMALL: usize = 64;
+/// Up to this many records an insertion sort is faster than a pass.
+const SMALL: usize = 8;
 /// The most bits of one pass: 2^16 buckets, whose write heads stay in cache.
 const TOP_BITS: u32 = 16;
 
@@ -94,20 +123,18 @@ struct Pass {
 }
 
 impl Pass {
-    /// The pass over `records`, in about `len / 32` buckets (at most `2^max_bits`); `None`
-    /// when all first words are equal.
-    fn plan(records: &[[u64; 2]], max_bits: u32) -> Option<Pass> {
-        let (lo, hi) = records
-            .iter()
-            .fold((u64::MAX, 0), |(lo, hi), r| (lo.min(r[0]), hi.max(r[0])));
+    /// The pass over `records` by `key` into `2^bits` buckets (fewer where the keys span
+    /// fewer bits); `None` when all keys are equal.
+    fn plan(records: &[[u64; 2]], bits: u32, key: impl Fn(&[u64; 2]) -> u64) -> Option<Pass> {
+        let (lo, hi) = records.iter().fold((u64::MAX, 0), |(lo, hi), r| {
+            let k = key(r);
+            (lo.min(k), hi.max(k))
+        });
         let span = u64::BITS - (hi - lo).leading_zeros();
         if span == 0 {
             return None;
         }
-        let bits = (usize::BITS - records.len().leading_zeros())
-            .saturating_sub(5)
-            .clamp(1, max_bits)
-            .min(span);
+        let bits = bits.clamp(1, span);
         Some(Pass {
             lo,
             shift: span - bits,
@@ -117,8 +144,13 @@ impl Pass {
 
     /// Scatters `from` into `to` by bucket, keeping the order within each; returns the
     /// buckets' bounds.
-    fn scatter(&self, from: &[[u64; 2]], to: &mut [[u64; 2]]) -> Vec<u32> {
-        let bucket = |r: &[u64; 2]| ((r[0] - self.lo) >> self.shift) as usize;
+    fn scatter(
+        &self,
+        from: &[[u64; 2]],
+        to: &mut [[u64; 2]],
+        key: impl Fn(&[u64; 2]) -> u64,
+    ) -> Vec<u32> {
+        let bucket = |r: &[u64; 2]| ((key(r) - self.lo) >> self.shift) as usize;
         let mut next = vec![0u32; (1 << self.bits) + 1];
         for r in from {
             next[bucket(r) + 1] += 1;
@@ -137,22 +169,44 @@ impl Pass {
 }
 
 /// Sorts `data` (one bucket) with `scratch`, of the same length, as room for a pass.
+///
+/// The bucket is in cache, so a pass into twice as many buckets as records is cheap, and it
+/// leaves nearly every record alone in its bucket: the comparisons left are few.
 fn sort_within(data: &mut [[u64; 2]], scratch: &mut [[u64; 2]]) {
     if data.len() <= SMALL {
-        if data.len() > 1 {
-            data.sort_unstable_by_key(wide);
-        }
+        insertion_sort(data);
         return;
     }
-    let Some(pass) = Pass::plan(data, TOP_BITS) else {
+    let first = |r: &[u64; 2]| r[0];
+    let bits = (log2(data.len()) + 1).min(TOP_BITS);
+    let Some(pass) = Pass::plan(data, bits, first) else {
         data.sort_unstable_by_key(|r| r[1]);
         return;
     };
-    let bounds = pass.scatter(data, scratch);
+    let bounds = pass.scatter(data, scratch, first);
     data.copy_from_slice(scratch);
     for w in bounds.windows(2) {
-        let range = w[0] as usize..w[1] as usize;
-        sort_within(&mut data[range.clone()], &mut scratch[range]);
+        if w[1] - w[0] > 1 {
+            let range = w[0] as usize..w[1] as usize;
+            sort_within(&mut data[range.clone()], &mut scratch[range]);
+        }
+    }
+}
+
+/// The number of bits of `n`: floor(log2(n)) + 1 for n > 0.
+fn log2(n: usize) -> u32 {
+    usize::BITS - n.leading_zeros()
+}
+
+fn insertion_sort(data: &mut [[u64; 2]]) {
+    for i in 1..data.len() {
+        let x = data[i];
+        let mut j = i;
+        while j > 0 && wide(&data[j - 1]) > wide(&x) {
+            data[j] = data[j - 1];
+            j -= 1;
+        }
+        data[j] = x;
     }
 }
 
@@ -198,6 +252,7 @@ mod tests {
                 i as u64,
             ]
         });
+        let a_copy = a.to_vec();
         let mut expect = a.to_vec();
         expect.sort_unstable();
         let sorted = sort_pairs(a);
@@ -214,6 +269,13 @@ mod tests {
         let mut expect = skew.clone();
         expect.sort_unstable();
         assert_eq!(&sort_pairs(store.from_vec(skew))[..], &expect[..]);
+        // A spread that is coarse (many keys to one value) or constant still sorts.
+        let mut expect = a_copy.clone();
+        expect.sort_unstable();
+        let coarse = sort_pairs_spread(store.from_vec(a_copy.clone()), |x| x >> 60);
+        assert_eq!(&coarse[..], &expect[..]);
+        let flat = sort_pairs_spread(store.from_vec(a_copy), |_| 1);
+        assert_eq!(&flat[..], &expect[..]);
         let low = sort_pairs(store.from_vec(vec![[5, 0], [3, 1], [5, 2], [4, 3]]));
         assert_eq!(&low[..], &[[3, 1], [4, 3], [5, 0], [5, 2]]);
     }

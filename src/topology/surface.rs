@@ -67,6 +67,11 @@ fn height_key(h: f64) -> u64 {
     }
 }
 
+/// The height whose [`height_key`] is `k`.
+fn key_height(k: u64) -> f64 {
+    f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
+}
+
 impl Surface {
     /// The number of vertices.
     pub fn vertex_count(&self) -> usize {
@@ -297,7 +302,20 @@ fn extract_all_consistent(mesh: &Mesh, direction: [f64; 3]) -> Option<Vec<Surfac
     }
     // Sorted as pairs, so that ties of height break by id.
     let keys = if keys.len() as u64 * 16 <= store.run_bytes() {
-        sort::sort_pairs(keys)
+        let (lo, hi) = keys
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| {
+                let h = key_height(k[0]);
+                (lo.min(h), hi.max(h))
+            });
+        let finite = keys.iter().all(|k| key_height(k[0]).is_finite());
+        if finite && hi > lo && (hi - lo).is_finite() {
+            // Linear in the height: the float bits crowd most heights into a few exponents.
+            let scale = (1u64 << 52) as f64 / (hi - lo);
+            sort::sort_pairs_spread(keys, |k| ((key_height(k) - lo) * scale) as u64)
+        } else {
+            sort::sort_pairs(keys)
+        }
     } else {
         sort::sort_records(keys, store.run_bytes())
     };
@@ -782,6 +800,25 @@ mod tests {
             // Inward-facing and one face flipped: both must be repaired.
             triangles: vec![[0, 1, 2], [0, 3, 1], [1, 3, 2], [0, 3, 2]].into(),
             polygons: 4,
+        }
+    }
+
+    #[test]
+    fn height_keys_order_as_total_cmp_and_invert() {
+        let hs = [
+            f64::NEG_INFINITY,
+            -3.5,
+            -0.0,
+            0.0,
+            1e-300,
+            2.0,
+            f64::INFINITY,
+        ];
+        for w in hs.windows(2) {
+            assert!(height_key(w[0]) < height_key(w[1]));
+        }
+        for h in hs {
+            assert_eq!(key_height(height_key(h)).to_bits(), h.to_bits());
         }
     }
 
