@@ -313,16 +313,13 @@ fn finish(
 
 fn component_loops(
     component: u32,
-    mut surface: Surface,
+    surface: Surface,
     dir: [f64; 3],
     tighten_options: Option<&TightenOptions>,
     observer: &dyn Observer,
 ) -> Result<ComponentLoops> {
     let genus = surface.genus();
     let faces = surface.face_count() as u64;
-    // Every later step walks the rings; the triangle list (12 bytes a face, a sixth of the
-    // surface) is not read again.
-    surface.triangles = surface.store().with_capacity(0);
     observer.begin(Phase::Reeb, faces);
     let mut report = ComponentReport {
         component,

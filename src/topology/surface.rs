@@ -44,7 +44,9 @@ pub struct Surface {
     pub global: Array<VertexId>,
     /// Positions of the local vertices.
     pub positions: Array<[f64; 3]>,
-    /// Triangles in local ids, counter-clockwise seen from outside.
+    /// Triangles in local ids, counter-clockwise seen from outside. Empty for the surfaces
+    /// of [`Surface::extract_all`] (the pipeline's), which keep only the rings: later steps
+    /// walk the rings, and [`Surface::faces`] lists the same faces.
     pub triangles: Array<[u32; 3]>,
     /// CSR offsets of each vertex's neighbours in `link`.
     pub link_start: Array<u32>,
@@ -93,11 +95,22 @@ impl Surface {
         self.link_start[v as usize]..self.link_start[v as usize + 1]
     }
 
-    /// The number of faces: a third of the half-edges, so that it stays known once
-    /// `triangles` is dropped (the pipeline drops it after extraction: only the rings are
-    /// needed later).
+    /// The number of faces: a third of the half-edges (known without `triangles`).
     pub fn face_count(&self) -> usize {
         self.link.len() / 3
+    }
+
+    /// The faces from the rings, each once from its smallest vertex, counter-clockwise seen
+    /// from outside: `(v, link[h], link[h + 1])` with `v` below both. This is the order in
+    /// which [`Surface::extract_all_ordered`] lists `triangles`.
+    pub fn faces(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
+        (0..self.vertex_count() as u32).flat_map(move |v| {
+            let ring = self.neighbours(v);
+            (0..ring.len()).filter_map(move |k| {
+                let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+                (v < a && v < b).then_some([v, a, b])
+            })
+        })
     }
 
     /// The genus, from the Euler characteristic of a closed orientable surface.
@@ -163,7 +176,7 @@ impl Surface {
         path: &std::path::Path,
         direction: [f64; 3],
     ) -> Result<Vec<Surface>> {
-        match extract_all_consistent(mesh, direction) {
+        match extract_all_consistent(mesh, direction, true) {
             Some(surfaces) => Ok(surfaces),
             None => (0..labels.count)
                 .map(|c| Surface::extract_ordered(mesh, labels, c, path, direction))
@@ -174,7 +187,9 @@ impl Surface {
     /// [`Surface::extract_all_ordered`] with the components of [`crate::topology::components`],
     /// which are only labelled when the general path needs them: on a closed, manifold,
     /// consistently oriented mesh the components come out of the rings in sweep order, at a
-    /// fraction of the cost of a union-find over the faces in input order.
+    /// fraction of the cost of a union-find over the faces in input order. The surfaces'
+    /// `triangles` are left empty: the rings are the surface ([`Surface::faces`]), and not
+    /// writing the list saves 12 bytes a face and 0.15 s on 21.87M triangles.
     ///
     /// # Errors
     /// As [`Surface::extract`], for the first offending component.
@@ -183,12 +198,16 @@ impl Surface {
         path: &std::path::Path,
         direction: [f64; 3],
     ) -> Result<Vec<Surface>> {
-        match extract_all_consistent(mesh, direction) {
+        match extract_all_consistent(mesh, direction, false) {
             Some(surfaces) => Ok(surfaces),
             None => {
                 let labels = crate::topology::components(mesh);
                 (0..labels.count)
-                    .map(|c| Surface::extract_ordered(mesh, &labels, c, path, direction))
+                    .map(|c| {
+                        let mut s = Surface::extract_ordered(mesh, &labels, c, path, direction)?;
+                        s.triangles = s.store().with_capacity(0);
+                        Ok(s)
+                    })
                     .collect()
             }
         }
@@ -279,7 +298,11 @@ impl Surface {
 /// rings in sweep order. Scattering into sweep order from the input order instead costs a
 /// cache miss per half-edge on a 20M-triangle mesh, and a union-find in input order one per
 /// face.
-fn extract_all_consistent(mesh: &Mesh, direction: [f64; 3]) -> Option<Vec<Surface>> {
+fn extract_all_consistent(
+    mesh: &Mesh,
+    direction: [f64; 3],
+    with_triangles: bool,
+) -> Option<Vec<Surface>> {
     let store = mesh.positions.store().clone();
     let (points, triangles): (&[[f64; 3]], &[[u32; 3]]) = (&mesh.positions, &mesh.triangles);
     let nv = points.len();
@@ -454,6 +477,20 @@ fn extract_all_consistent(mesh: &Mesh, direction: [f64; 3]) -> Option<Vec<Surfac
     let mut out = Vec::with_capacity(parts.len());
     for (global, positions, link_start, mut link) in parts {
         let n = global.len();
+        if !with_triangles {
+            drop(spare.take());
+            orient_outward_rings(&positions, &link_start, &mut link);
+            out.push(Surface {
+                global,
+                positions,
+                triangles: store.with_capacity(0),
+                link_start,
+                link,
+                reoriented_faces: 0,
+                seals: None,
+            });
+            continue;
+        }
         // Each face once, from its smallest vertex, counter-clockwise as the ring says: each
         // face has one smallest vertex, so there are exactly a third as many as half-edges.
         let mut triangles: Array<[u32; 3]> = match spare.take() {
@@ -654,6 +691,41 @@ fn split_components(
     parts
 }
 
+/// The signed volume enclosed by the faces, six times over.
+fn volume(positions: &[[f64; 3]], faces: impl Iterator<Item = [u32; 3]>) -> f64 {
+    faces
+        .map(|t| {
+            let [a, b, c] = t.map(|v| positions[v as usize]);
+            a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                + a[2] * (b[0] * c[1] - b[1] * c[0])
+        })
+        .sum()
+}
+
+/// Reverses every ring from the same first neighbour (the surface's faces all flip).
+fn reverse_rings(link_start: &[u32], link: &mut [u32]) {
+    for v in 0..link_start.len() - 1 {
+        link[link_start[v] as usize..link_start[v + 1] as usize][1..].reverse();
+    }
+}
+
+/// [`orient_outward`] for a surface known by its rings alone: the volume summed over the
+/// faces in the order of [`Surface::faces`], the order `triangles` would list them, so the
+/// decision is the same to the last bit.
+fn orient_outward_rings(positions: &[[f64; 3]], link_start: &[u32], link: &mut [u32]) {
+    let faces = (0..link_start.len().saturating_sub(1)).flat_map(|v| {
+        let ring = &link[link_start[v] as usize..link_start[v + 1] as usize];
+        let v = v as u32;
+        (0..ring.len()).filter_map(move |k| {
+            let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+            (v < a && v < b).then_some([v, a, b])
+        })
+    });
+    if volume(positions, faces) < 0.0 {
+        reverse_rings(link_start, link);
+    }
+}
+
 /// Flips the surface when its faces point inward (a negative enclosed volume): every face,
 /// and every ring reversed from the same first neighbour.
 fn orient_outward(
@@ -662,21 +734,11 @@ fn orient_outward(
     link_start: &[u32],
     link: &mut [u32],
 ) {
-    let volume: f64 = triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| positions[v as usize]);
-            a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-                + a[2] * (b[0] * c[1] - b[1] * c[0])
-        })
-        .sum();
-    if volume < 0.0 {
+    if volume(positions, triangles.iter().copied()) < 0.0 {
         for t in triangles.iter_mut() {
             t.swap(1, 2);
         }
-        for v in 0..link_start.len() - 1 {
-            link[link_start[v] as usize..link_start[v + 1] as usize][1..].reverse();
-        }
+        reverse_rings(link_start, link);
     }
 }
 

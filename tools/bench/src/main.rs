@@ -224,11 +224,16 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
             dual: Vec::new(),
             stats,
         };
-        let c = loops::classify::classify(
+        // The rings, as the pipeline hands them over (extract_all keeps no triangle list).
+        let c = loops::classify::classify_bounded(
             &surface.positions,
-            &surface.triangles,
+            hantun::linking::Faces::Rings {
+                starts: &surface.link_start,
+                link: &surface.link,
+            },
             &basis,
             cycles.len(),
+            usize::MAX,
         )?;
         lap("steps 4-5: linking + classify", f);
         let ann = hantun::tighten::Classes::new(&surface);
