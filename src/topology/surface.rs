@@ -453,6 +453,9 @@ fn extract_all_consistent(
         }
     }
     drop(pairs);
+    // Without a triangle list to take their place, the bucketed faces are spent (12 bytes a
+    // face less at the extraction's peak, which is the run's on large meshes).
+    let mut faces = Some(faces).filter(|_| with_triangles);
     let mut positions: Array<[f64; 3]> = store.zeroed(n);
     {
         // Gathered rather than scattered: random reads overlap, random writes to fresh
@@ -468,9 +471,9 @@ fn extract_all_consistent(
     // half-edges), which spares faulting in a fresh one.
     let (parts, mut spare): (Vec<Parts>, _) = if count == 1 {
         drop(comp);
-        (vec![(order, positions, link_start, link)], Some(faces))
+        (vec![(order, positions, link_start, link)], faces.take())
     } else {
-        drop(faces);
+        drop(faces.take());
         let parts = split_components(&store, count, &comp, &order, &positions, &link_start, &link);
         (parts, None)
     };
@@ -478,7 +481,6 @@ fn extract_all_consistent(
     for (global, positions, link_start, mut link) in parts {
         let n = global.len();
         if !with_triangles {
-            drop(spare.take());
             orient_outward_rings(&positions, &link_start, &mut link);
             out.push(Surface {
                 global,
