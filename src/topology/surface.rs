@@ -101,8 +101,9 @@ impl Surface {
     }
 
     /// The faces from the rings, each once from its smallest vertex, counter-clockwise seen
-    /// from outside: `(v, link[h], link[h + 1])` with `v` below both. This is the order in
-    /// which [`Surface::extract_all_ordered`] lists `triangles`.
+    /// from outside: `(v, link[h], link[h + 1])` with `v` below both (the faces of
+    /// `triangles`, in the order [`Surface::extract_all_ordered`] lists them when the input
+    /// faced outward).
     pub fn faces(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
         (0..self.vertex_count() as u32).flat_map(move |v| {
             let ring = self.neighbours(v);
@@ -712,8 +713,8 @@ fn reverse_rings(link_start: &[u32], link: &mut [u32]) {
 }
 
 /// [`orient_outward`] for a surface known by its rings alone: the volume summed over the
-/// faces in the order of [`Surface::faces`], the order `triangles` would list them, so the
-/// decision is the same to the last bit.
+/// faces of the rings as they are before any flip, the order in which `triangles` would list
+/// them at that point, so the decision is the same to the last bit.
 fn orient_outward_rings(positions: &[[f64; 3]], link_start: &[u32], link: &mut [u32]) {
     let faces = (0..link_start.len().saturating_sub(1)).flat_map(|v| {
         let ring = &link[link_start[v] as usize..link_start[v + 1] as usize];
@@ -957,6 +958,44 @@ mod tests {
             positions: positions.into(),
             triangles: vec![b[0], a[0], a[1], a[2], b[1], a[3], b[2], [4, 4, 1], b[3]].into(),
             polygons: 9,
+        }
+    }
+
+    #[test]
+    fn extract_all_keeps_the_rings_of_the_triangle_list() {
+        // Outward and inward (every face flipped): the rings-only extraction orients as the
+        // one with triangles, and its faces are that list, in order.
+        let mut flipped = two_tetrahedra();
+        for t in flipped.triangles.iter_mut() {
+            t.swap(1, 2);
+        }
+        for mesh in [two_tetrahedra(), flipped] {
+            let rings = Surface::extract_all(&mesh, "t".as_ref(), [0.3, 0.5, 0.8]).unwrap();
+            let labels = crate::topology::components(&mesh);
+            let full = Surface::extract_all_ordered(&mesh, &labels, "t".as_ref(), [0.3, 0.5, 0.8])
+                .unwrap();
+            assert_eq!(rings.len(), full.len());
+            for (a, b) in rings.iter().zip(&full) {
+                assert!(a.triangles.is_empty());
+                assert_eq!(a.link, b.link);
+                assert_eq!(a.face_count(), b.triangles.len());
+                // The same faces (in another order where the input faced inward: the list is
+                // flipped face by face, the rings are reversed).
+                let mut faces: Vec<[u32; 3]> = a.faces().collect();
+                let mut listed: Vec<[u32; 3]> = b
+                    .triangles
+                    .iter()
+                    .map(|t| {
+                        let k = (0..3).min_by_key(|&k| t[k]).unwrap();
+                        [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+                    })
+                    .collect();
+                faces.sort_unstable();
+                listed.sort_unstable();
+                assert_eq!(faces, listed);
+                // Outward: a positive enclosed volume.
+                assert!(volume(&a.positions, a.faces()) > 0.0);
+            }
         }
     }
 
