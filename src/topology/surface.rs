@@ -105,13 +105,7 @@ impl Surface {
     /// `triangles`, in the order [`Surface::extract_all_ordered`] lists them when the input
     /// faced outward).
     pub fn faces(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
-        (0..self.vertex_count() as u32).flat_map(move |v| {
-            let ring = self.neighbours(v);
-            (0..ring.len()).filter_map(move |k| {
-                let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
-                (v < a && v < b).then_some([v, a, b])
-            })
-        })
+        ring_faces(&self.link_start, &self.link)
     }
 
     /// The genus, from the Euler characteristic of a closed orientable surface.
@@ -480,7 +474,6 @@ fn extract_all_consistent(
     };
     let mut out = Vec::with_capacity(parts.len());
     for (global, positions, link_start, mut link) in parts {
-        let n = global.len();
         if !with_triangles {
             orient_outward_rings(&positions, &link_start, &mut link);
             out.push(Surface {
@@ -494,23 +487,15 @@ fn extract_all_consistent(
             });
             continue;
         }
-        // Each face once, from its smallest vertex, counter-clockwise as the ring says: each
-        // face has one smallest vertex, so there are exactly a third as many as half-edges.
+        // Each face once, counter-clockwise as the ring says.
         let mut triangles: Array<[u32; 3]> = match spare.take() {
             Some(faces) if faces.len() == link.len() / 3 => faces,
             _ => store.zeroed(link.len() / 3),
         };
         {
-            let (start, ring_of): (&[u32], &[u32]) = (&link_start, &link);
             let mut next = triangles.iter_mut();
-            for v in 0..n as u32 {
-                let ring = &ring_of[start[v as usize] as usize..start[v as usize + 1] as usize];
-                for k in 0..ring.len() {
-                    let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
-                    if v < a && v < b {
-                        *next.next().expect("a face per three half-edges") = [v, a, b];
-                    }
-                }
+            for f in ring_faces(&link_start, &link) {
+                *next.next().expect("a face per three half-edges") = f;
             }
             debug_assert!(next.next().is_none());
         }
@@ -716,17 +701,23 @@ fn reverse_rings(link_start: &[u32], link: &mut [u32]) {
 /// faces of the rings as they are before any flip, the order in which `triangles` would list
 /// them at that point, so the decision is the same to the last bit.
 fn orient_outward_rings(positions: &[[f64; 3]], link_start: &[u32], link: &mut [u32]) {
-    let faces = (0..link_start.len().saturating_sub(1)).flat_map(|v| {
+    if volume(positions, ring_faces(link_start, link)) < 0.0 {
+        reverse_rings(link_start, link);
+    }
+}
+
+/// Each face of the rings once, from its smallest vertex `v`, as `(v, link[h], link[h + 1])`
+/// (cyclically): each face has one smallest vertex, so there are a third as many as
+/// half-edges.
+fn ring_faces<'a>(link_start: &'a [u32], link: &'a [u32]) -> impl Iterator<Item = [u32; 3]> + 'a {
+    (0..link_start.len().saturating_sub(1)).flat_map(move |v| {
         let ring = &link[link_start[v] as usize..link_start[v + 1] as usize];
         let v = v as u32;
         (0..ring.len()).filter_map(move |k| {
             let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
             (v < a && v < b).then_some([v, a, b])
         })
-    });
-    if volume(positions, faces) < 0.0 {
-        reverse_rings(link_start, link);
-    }
+    })
 }
 
 /// Flips the surface when its faces point inward (a negative enclosed volume): every face,
