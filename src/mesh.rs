@@ -54,3 +54,174 @@ impl Mesh {
         self.polygons += 1;
     }
 }
+
+/// Vertex positions kept in the precision they carry: single when every coordinate is a
+/// 32-bit float exactly (a PLY of `float` properties, as scanners write), double otherwise.
+///
+/// Narrowing is exact by construction (each value is checked), so every computation reads
+/// the same `f64` values either way, and the results are the same bytes; single precision
+/// halves the largest per-vertex array the later steps hold (12 bytes a vertex instead of
+/// 24).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Positions {
+    /// Every coordinate is an `f32` exactly.
+    Single(Array<[f32; 3]>),
+    /// Some coordinate needs an `f64`.
+    Double(Array<[f64; 3]>),
+}
+
+impl Positions {
+    /// The positions `len` of them, `at(i)` each, narrowed to single precision when every
+    /// coordinate allows it exactly; arrays from `store`.
+    pub fn gather(store: &Store, len: usize, at: impl Fn(usize) -> [f64; 3]) -> Positions {
+        let mut single: Array<[f32; 3]> = store.zeroed(len);
+        // Written optimistically: single precision is the common case, and the array is half
+        // the size of the double one; the first inexact coordinate starts the double array.
+        for (i, out) in single.iter_mut().enumerate() {
+            let p = at(i);
+            let s = p.map(|x| x as f32);
+            if s.iter()
+                .zip(&p)
+                .any(|(&s, &x)| f64::from(s).to_bits() != x.to_bits())
+            {
+                return Positions::Double(store.from_fn(len, at));
+            }
+            *out = s;
+        }
+        Positions::Single(single)
+    }
+
+    /// A view for reading.
+    #[inline]
+    pub fn points(&self) -> Points<'_> {
+        match self {
+            Positions::Single(a) => Points::Single(a),
+            Positions::Double(a) => Points::Double(a),
+        }
+    }
+
+    /// The number of vertices.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.points().len()
+    }
+
+    /// Whether there are no vertices.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The position of vertex `i`.
+    #[inline]
+    pub fn get(&self, i: usize) -> [f64; 3] {
+        self.points().get(i)
+    }
+
+    /// The store the array lives in.
+    pub fn store(&self) -> &Store {
+        match self {
+            Positions::Single(a) => a.store(),
+            Positions::Double(a) => a.store(),
+        }
+    }
+
+    /// All positions in double precision.
+    pub fn to_vec(&self) -> Vec<[f64; 3]> {
+        self.points().iter().collect()
+    }
+}
+
+/// Read access to positions of either precision, as `f64` (see [`Positions`]); a plain
+/// slice of `[f64; 3]` converts with `.into()`.
+#[derive(Debug, Clone, Copy)]
+pub enum Points<'a> {
+    /// Single-precision coordinates.
+    Single(&'a [[f32; 3]]),
+    /// Double-precision coordinates.
+    Double(&'a [[f64; 3]]),
+}
+
+impl<'a> Points<'a> {
+    /// The position of vertex `i`.
+    ///
+    /// # Panics
+    /// If `i` is out of range.
+    #[inline]
+    pub fn get(&self, i: usize) -> [f64; 3] {
+        match self {
+            Points::Single(a) => a[i].map(f64::from),
+            Points::Double(a) => a[i],
+        }
+    }
+
+    /// The number of vertices.
+    #[inline]
+    pub fn len(&self) -> usize {
+        match self {
+            Points::Single(a) => a.len(),
+            Points::Double(a) => a.len(),
+        }
+    }
+
+    /// Whether there are no vertices.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The positions in order, as `f64`.
+    pub fn iter(self) -> impl Iterator<Item = [f64; 3]> + 'a {
+        (0..self.len()).map(move |i| self.get(i))
+    }
+}
+
+impl<'a> From<&'a [[f64; 3]]> for Points<'a> {
+    fn from(p: &'a [[f64; 3]]) -> Self {
+        Points::Double(p)
+    }
+}
+
+impl<'a> From<&'a Vec<[f64; 3]>> for Points<'a> {
+    fn from(p: &'a Vec<[f64; 3]>) -> Self {
+        Points::Double(p)
+    }
+}
+
+impl<'a> From<&'a Array<[f64; 3]>> for Points<'a> {
+    fn from(p: &'a Array<[f64; 3]>) -> Self {
+        Points::Double(p)
+    }
+}
+
+impl<'a> From<&'a Positions> for Points<'a> {
+    fn from(p: &'a Positions) -> Self {
+        p.points()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positions_narrow_only_when_exact() {
+        let store = Store::in_memory();
+        let exact = [[0.5, -1.25, 3.0], [1e30, 0.0, -0.0]];
+        let p = Positions::gather(&store, 2, |i| exact[i]);
+        assert!(matches!(p, Positions::Single(_)));
+        assert_eq!(p.to_vec(), exact.to_vec());
+        // -0.0 keeps its sign: it compares equal to 0.0 but is another value.
+        assert_eq!(p.get(1)[2].to_bits(), (-0.0f64).to_bits());
+        let inexact = [[0.5, 0.1, 3.0], [1.0, 2.0, 3.0]];
+        let q = Positions::gather(&store, 2, |i| inexact[i]);
+        assert!(matches!(q, Positions::Double(_)));
+        assert_eq!(q.to_vec(), inexact.to_vec());
+        // Beyond f32's range, or below its smallest subnormal: double.
+        for bad in [1e300, 1e-300] {
+            let r = Positions::gather(&store, 1, |_| [bad, 0.0, 0.0]);
+            assert!(matches!(r, Positions::Double(_)));
+        }
+        assert!(Positions::gather(&store, 0, |_| unreachable!()).is_empty());
+    }
+}

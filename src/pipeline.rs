@@ -373,7 +373,7 @@ fn component_loops(
         (b.saturating_sub(8 << 20) / 100).max(1 << 12) as usize
     });
     let classified = classify::classify_bounded(
-        &surface.positions,
+        surface.positions.points(),
         crate::linking::Faces::Rings {
             starts: &surface.link_start,
             link: &surface.link,

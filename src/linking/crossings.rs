@@ -51,7 +51,7 @@ const ACCUMULATOR_BUDGET: usize = 256 << 20;
 
 /// The grid records held at once: a strip of columns is cut at about this many (with their
 /// segments, about 8 MiB).
-const STRIP_RECORDS: u64 = 1 << 18;
+const STRIP_RECORDS: u64 = 1 << 17;
 
 /// Counts of the work done by one call, for reports and benchmarks.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -622,9 +622,13 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
     // Chunks of consecutive cells with about equal numbers of pair tests.
     let cost = |c: &[u32; 3]| ((c[1] - c[0]) as u64) * ((c[2] - c[1]) as u64);
     let total: u64 = cells.iter().map(cost).sum();
-    let per_chunk_bytes = 17 * rows * cols;
+    // One chunk per thread (the chunks are balanced by cost already): each holds a 9-byte
+    // accumulator per pair of curves, 1.1 MB at genus 176. The counts are i32, so a chunk
+    // must test fewer than 2^31 pairs (each adds at most one to a count).
+    let per_chunk_bytes = 9 * rows * cols;
     let chunks = (ACCUMULATOR_BUDGET / per_chunk_bytes.max(1))
-        .min(2 * rayon::current_num_threads())
+        .min(rayon::current_num_threads())
+        .max(total.div_ceil(i32::MAX as u64) as usize)
         .max(1);
     let mut bounds = vec![0usize];
     let mut acc = 0u64;
@@ -661,9 +665,15 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
         })
         .collect();
     for c in partial {
-        for (k, [o, u]) in c.sums.iter().enumerate() {
-            out.over[k] += o;
-            out.under[k] += u;
+        if c.crossings > i32::MAX as u64 {
+            // Never reached by the chunk sizes above; a guard against silently wrapped counts.
+            return Err(Error::Internal(
+                "linking: more than 2^31 crossings in one chunk of grid cells".into(),
+            ));
+        }
+        for (k, &[o, u]) in c.sums.iter().enumerate() {
+            out.over[k] += i64::from(o);
+            out.under[k] += i64::from(u);
         }
         for (a, b) in out.ambiguous.iter_mut().zip(&c.ambiguous) {
             *a |= b;
@@ -712,7 +722,7 @@ struct Ends {
 /// The counts of one chunk of cells: `[over, under]` of each pair side by side, so that a
 /// crossing touches one cache line.
 struct Counts {
-    sums: Vec<[i64; 2]>,
+    sums: Vec<[i32; 2]>,
     ambiguous: Vec<bool>,
     pair_tests: u64,
     crossings: u64,
@@ -789,11 +799,11 @@ fn count_cell(
                 continue;
             }
             // The sign of a crossing is that of (upper direction) x (lower direction).
-            let sign = turn.signum() as i64;
+            let sign = turn.signum() as i32;
             if zm > zp {
-                out.sums[pair][0] += sign;
+                out.sums[pair][0] = out.sums[pair][0].wrapping_add(sign);
             } else {
-                out.sums[pair][1] -= sign;
+                out.sums[pair][1] = out.sums[pair][1].wrapping_sub(sign);
             }
         }
     }

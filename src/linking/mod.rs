@@ -70,6 +70,7 @@ pub mod z2;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::mesh::Points;
 pub use crossings::GridStats;
 use surface::{Corners, Crossing, Rotation, V3};
 pub use z2::{BitMatrix, BitVec};
@@ -284,11 +285,7 @@ struct Prepared<'a> {
     rotation: Rotation<'a>,
 }
 
-fn prepare<'a>(
-    positions: &[[f64; 3]],
-    faces: Faces<'a>,
-    cycles: &[Vec<u32>],
-) -> Result<Prepared<'a>> {
+fn prepare<'a>(positions: Points, faces: Faces<'a>, cycles: &[Vec<u32>]) -> Result<Prepared<'a>> {
     let nv = positions.len();
     for (c, w) in cycles.iter().enumerate() {
         if let Some(&v) = w.iter().find(|&&v| v as usize >= nv) {
@@ -320,7 +317,7 @@ fn prepare<'a>(
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for &v in walks.iter().flatten() {
-        let p = positions[v as usize];
+        let p = positions.get(v as usize);
         for k in 0..3 {
             lo[k] = lo[k].min(p[k]);
             hi[k] = hi[k].max(p[k]);
@@ -341,7 +338,7 @@ fn prepare<'a>(
 
 /// The pushed curves `(plus, minus)` of cycle `c`, relative to the center.
 fn pushed_curves(
-    positions: &[[f64; 3]],
+    positions: Points,
     prep: &Prepared,
     c: usize,
     rel: f64,
@@ -359,7 +356,7 @@ fn pushed_curves(
 }
 
 /// The error of [`pushed_curves`] for cycle `c`, if any, without the curves.
-fn check_pushed(positions: &[[f64; 3]], prep: &Prepared, c: usize, rel: f64) -> Result<()> {
+fn check_pushed(positions: Points, prep: &Prepared, c: usize, rel: f64) -> Result<()> {
     for x in &prep.crossings[c] {
         if surface::pushed_point(positions, prep.center, &prep.rotation, x, rel).is_none() {
             return Err(no_outward(c, x));
@@ -379,7 +376,7 @@ fn no_outward(c: usize, x: &Crossing) -> Error {
 /// One side's pushed curves of the cycles `subset`, made point by point from the crossings
 /// (as [`pushed_curves`] makes them, relative to the center).
 struct Pushed<'a> {
-    positions: &'a [[f64; 3]],
+    positions: Points<'a>,
     prep: &'a Prepared<'a>,
     subset: &'a [usize],
     rel: f64,
@@ -422,6 +419,7 @@ pub fn push_offs(
     triangles: &[[u32; 3]],
     cycles: &[Vec<u32>],
 ) -> Result<Vec<PushOff>> {
+    let positions = Points::from(positions);
     let prep = prepare(positions, Faces::Triangles(triangles), cycles)?;
     let back = |v: &V3| surface::add(*v, prep.center);
     (0..cycles.len())
@@ -431,7 +429,7 @@ pub fn push_offs(
             let on_surface = prep.crossings[c]
                 .iter()
                 .map(|x| {
-                    let (h, r) = (positions[x.hub as usize], positions[x.rim as usize]);
+                    let (h, r) = (positions.get(x.hub as usize), positions.get(x.rim as usize));
                     [0, 1, 2].map(|k| 0.5 * (h[k] + r[k]))
                 })
                 .collect();
@@ -498,7 +496,7 @@ pub fn linking_numbers(
     triangles: &[[u32; 3]],
     cycles: &[Vec<u32>],
 ) -> Result<LinkingNumbers> {
-    linking_numbers_on(positions, Faces::Triangles(triangles), cycles)
+    linking_numbers_on(Points::from(positions), Faces::Triangles(triangles), cycles)
 }
 
 /// [`linking_numbers`] on any [`Faces`].
@@ -506,7 +504,7 @@ pub fn linking_numbers(
 /// # Errors
 /// As [`linking_forms`].
 pub fn linking_numbers_on(
-    positions: &[[f64; 3]],
+    positions: Points,
     faces: Faces,
     cycles: &[Vec<u32>],
 ) -> Result<LinkingNumbers> {
@@ -528,7 +526,7 @@ pub fn linking_numbers_on(
 /// # Errors
 /// As [`linking_numbers`].
 pub fn linking_numbers_blocked(
-    positions: &[[f64; 3]],
+    positions: Points,
     faces: Faces,
     cycles: &[Vec<u32>],
     max_edges: usize,
@@ -588,7 +586,7 @@ pub fn linking_numbers_blocked(
 /// [`linking_numbers`] with the given sequence of `(relative eps, projection direction)`
 /// passes: the first for all pairs, each further one for the pairs still failing.
 fn linking_numbers_with(
-    positions: &[[f64; 3]],
+    positions: Points,
     faces: Faces,
     cycles: &[Vec<u32>],
     attempts: &[(f64, V3)],

@@ -9,6 +9,7 @@
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::mesh::Points;
 
 /// A point or vector in space.
 pub(super) type V3 = [f64; 3];
@@ -308,15 +309,19 @@ impl Crossing {
 /// Cancels consecutive crossings of the same edge (cyclically): the curve entered a face and
 /// left it at once through the same edge, so dropping both keeps a curve homotopic to it
 /// whose consecutive crossings still share a face.
-fn cancel_returns(seq: Vec<Crossing>) -> Vec<Crossing> {
-    let mut s: Vec<Crossing> = Vec::with_capacity(seq.len());
-    for c in seq {
-        if s.last().map(Crossing::edge) == Some(c.edge()) {
-            s.pop();
+fn cancel_returns(mut s: Vec<Crossing>) -> Vec<Crossing> {
+    // In place, as a stack growing from the front: the read index never falls behind.
+    let mut top = 0;
+    for r in 0..s.len() {
+        let c = s[r];
+        if top > 0 && s[top - 1].edge() == c.edge() {
+            top -= 1;
         } else {
-            s.push(c);
+            s[top] = c;
+            top += 1;
         }
     }
+    s.truncate(top);
     let (mut i, mut j) = (0, s.len());
     while j - i >= 2 && s[i].edge() == s[j - 1].edge() {
         i += 1;
@@ -324,6 +329,9 @@ fn cancel_returns(seq: Vec<Crossing>) -> Vec<Crossing> {
     }
     s.truncate(j);
     s.drain(..i);
+    // These lists live through the whole linking step (8 bytes per crossing), and the
+    // cancelled crossings are often a third of those collected.
+    s.shrink_to_fit();
     s
 }
 
@@ -339,13 +347,13 @@ fn cancel_returns(seq: Vec<Crossing>) -> Vec<Crossing> {
 /// Returns `None` for a face of zero area or two faces folded onto each other, where no
 /// outward direction exists.
 pub(super) fn pushed_point(
-    positions: &[V3],
+    positions: Points,
     center: V3,
     rotation: &Rotation,
     c: &Crossing,
     rel: f64,
 ) -> Option<(V3, V3)> {
-    let at = |v: u32| sub(positions[v as usize], center);
+    let at = |v: u32| sub(positions.get(v as usize), center);
     let (cw, ccw) = rotation.sides(c.hub, c.rim)?;
     let (h, r, a, b) = (at(c.hub), at(c.rim), at(cw), at(ccw));
     // Faces (h, a, r) and (h, r, b), counterclockwise: their normals point outward.
@@ -383,26 +391,30 @@ pub(super) fn pushed_point(
 /// O(L + m^2) memory.
 pub(super) fn crossing_counts(walks: &[Vec<u32>], crossings: &[Vec<Crossing>]) -> Vec<i64> {
     let m = walks.len();
-    // (edge, walk, net runs from the smaller to the larger vertex).
-    let mut runs: Vec<(u64, u32, i64)> = walks
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(i, w)| {
-            let n = w.len();
-            (0..n).map(move |k| {
-                let (x, y) = (w[k], w[(k + 1) % n]);
-                (edge_key(x, y), i as u32, if x < y { 1 } else { -1 })
-            })
-        })
-        .collect();
-    runs.par_sort_unstable();
-    let mut net: Vec<(u64, u32, i64)> = Vec::with_capacity(runs.len());
-    for r in runs {
-        match net.last_mut() {
-            Some(last) if (last.0, last.1) == (r.0, r.1) => last.2 += r.2,
-            _ => net.push(r),
+    // (edge, walk, net runs from the smaller to the larger vertex): 16 bytes a walk edge,
+    // merged in place, since this table lives beside all the crossings.
+    // Collected on one thread into an exact allocation: rayon's collect of a flat map grows
+    // a vector per thread and then copies them, three times this table at its peak.
+    let mut net: Vec<(u64, u32, i32)> = Vec::with_capacity(walks.iter().map(Vec::len).sum());
+    for (i, w) in walks.iter().enumerate() {
+        let n = w.len();
+        net.extend((0..n).map(|k| {
+            let (x, y) = (w[k], w[(k + 1) % n]);
+            (edge_key(x, y), i as u32, if x < y { 1 } else { -1 })
+        }));
+    }
+    net.par_sort_unstable();
+    let mut top = 0;
+    for r in 0..net.len() {
+        let x = net[r];
+        if top > 0 && (net[top - 1].0, net[top - 1].1) == (x.0, x.1) {
+            net[top - 1].2 += x.2;
+        } else {
+            net[top] = x;
+            top += 1;
         }
     }
+    net.truncate(top);
     net.retain(|r| r.2 != 0);
     let columns: Vec<Vec<i64>> = crossings
         .par_iter()
@@ -413,7 +425,7 @@ pub(super) fn crossing_counts(walks: &[Vec<u32>], crossings: &[Vec<Crossing>]) -
                 let dir = if c.hub < c.rim { 1 } else { -1 };
                 let from = net.partition_point(|r| r.0 < key);
                 for r in net[from..].iter().take_while(|r| r.0 == key) {
-                    col[r.1 as usize] += dir * r.2;
+                    col[r.1 as usize] += dir * i64::from(r.2);
                 }
             }
             col
@@ -516,7 +528,7 @@ mod tests {
         assert_eq!(rings.left_crossings(0, &walk).unwrap(), cs);
         assert_eq!(rings.sides(0, 4), Some((2, 3)));
         for c in &cs {
-            let (plus, minus) = pushed_point(&p, [0.0; 3], &corners, c, 1e-3).unwrap();
+            let (plus, minus) = pushed_point((&p).into(), [0.0; 3], &corners, c, 1e-3).unwrap();
             // Above the edge midpoint, outward (away from the origin) and inward.
             assert!(norm(plus) > norm(minus));
             let mid = scale(add(p[c.hub as usize], p[c.rim as usize]), 0.5);

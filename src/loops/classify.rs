@@ -15,6 +15,7 @@
 use crate::error::{Error, Result};
 use crate::linking::{self, z2};
 use crate::loops::walk;
+use crate::mesh::Points;
 
 /// One class chosen as a handle or tunnel: its coefficients on the basis and its walks.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,7 +47,7 @@ pub fn classify(
     genus: usize,
 ) -> Result<Classified> {
     classify_bounded(
-        positions,
+        positions.into(),
         linking::Faces::Triangles(triangles),
         basis,
         genus,
@@ -60,7 +61,7 @@ pub fn classify(
 /// # Errors
 /// As [`classify`].
 pub fn classify_bounded(
-    positions: &[[f64; 3]],
+    positions: Points,
     faces: linking::Faces,
     basis: &[Vec<u32>],
     genus: usize,

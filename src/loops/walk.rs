@@ -5,6 +5,7 @@
 //! immediate backtrack `x, y, x` is null, so [`reduce`] cancels backtracks and repeats: the
 //! walk then has the same class and is never longer.
 
+use crate::mesh::Points;
 /// Cancels consecutive repeats and immediate backtracks, cyclically.
 ///
 /// # Complexity
@@ -44,13 +45,14 @@ pub fn reduce(walk: Vec<u32>) -> Vec<u32> {
 }
 
 /// The Euclidean length of a closed walk.
-pub fn length(positions: &[[f64; 3]], walk: &[u32]) -> f64 {
+pub fn length<'p>(positions: impl Into<Points<'p>>, walk: &[u32]) -> f64 {
+    let positions = positions.into();
     let n = walk.len();
     (0..n)
         .map(|i| {
             let (a, b) = (
-                positions[walk[i] as usize],
-                positions[walk[(i + 1) % n] as usize],
+                positions.get(walk[i] as usize),
+                positions.get(walk[(i + 1) % n] as usize),
             );
             ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
         })

@@ -73,12 +73,11 @@ impl ReebGraph {
 /// O(n log n) time (a parallel sort), 16 bytes per vertex.
 pub fn height_order(surface: &Surface, direction: [f64; 3]) -> (Vec<u32>, Vec<u32>) {
     use rayon::prelude::*;
-    let height = |p: &[f64; 3]| p[0] * direction[0] + p[1] * direction[1] + p[2] * direction[2];
-    let mut keyed: Vec<(f64, u32)> = surface
-        .positions
-        .par_iter()
-        .enumerate()
-        .map(|(v, p)| (height(p), v as u32))
+    let height = |p: [f64; 3]| p[0] * direction[0] + p[1] * direction[1] + p[2] * direction[2];
+    let points = surface.positions.points();
+    let mut keyed: Vec<(f64, u32)> = (0..points.len())
+        .into_par_iter()
+        .map(|v| (height(points.get(v)), v as u32))
         .collect();
     keyed.par_sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let order: Vec<u32> = keyed.iter().map(|k| k.1).collect();

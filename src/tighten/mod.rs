@@ -28,6 +28,7 @@ use rayon::prelude::*;
 
 use crate::linking::z2;
 use crate::loops::walk;
+use crate::mesh::Points;
 use crate::progress::{Observer, Silent};
 use crate::storage::{Array, Store};
 use crate::topology::surface::Surface;
@@ -119,7 +120,7 @@ impl Echelon {
 /// The length tightening minimises: Euclidean, plus a penalty on the edges of seals (cones
 /// over the input's holes) so that loops go around a hole rather than across it.
 fn edge_length(s: &Surface, u: u32, v: u32) -> f64 {
-    let (a, b) = (s.positions[u as usize], s.positions[v as usize]);
+    let (a, b) = (s.positions.get(u as usize), s.positions.get(v as usize));
     let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
     match &s.seals {
         Some(seals)
@@ -351,8 +352,8 @@ impl Scratch {
             settled,
         } = self;
         let at: &mut [u32] = at;
-        let (link, starts, positions): (&[u32], &[u32], &[[f64; 3]]) =
-            (&s.link, &s.link_start, &s.positions);
+        let (link, starts, positions): (&[u32], &[u32], Points) =
+            (&s.link, &s.link_start, s.positions.points());
         let pedge: &[u64] = &proj.edge;
         let mut heap = BinaryHeap::new();
         at[root as usize] = 0;
@@ -419,7 +420,7 @@ impl Scratch {
                     }
                 };
             }
-            let px = positions[xi];
+            let px = positions.get(xi);
             for h in starts[xi]..starts[xi + 1] {
                 let y = link[h as usize];
                 let yi = y as usize;
@@ -427,7 +428,7 @@ impl Scratch {
                 if ty != UNSEEN && nodes[ty as usize].slot != UNSEEN {
                     continue;
                 }
-                let nd = d + distance(px, positions[yi]) + seal_penalty(s, xi, yi);
+                let nd = d + distance(px, positions.get(yi)) + seal_penalty(s, xi, yi);
                 if ty == UNSEEN {
                     at[yi] = nodes.len() as u32;
                     nodes.push(Node {
@@ -474,8 +475,8 @@ fn candidates(
 ) -> Vec<Candidate> {
     t.grow_until(s, ann, proj, root, limit / 2.0, None);
     let (w, pw) = (ann.words(), proj.words);
-    let (link, starts, positions): (&[u32], &[u32], &[[f64; 3]]) =
-        (&s.link, &s.link_start, &s.positions);
+    let (link, starts, positions): (&[u32], &[u32], Points) =
+        (&s.link, &s.link_start, s.positions.points());
     let (at, nodes): (&[u32], &[Node]) = (&t.at, &t.nodes);
     let pedge: &[u64] = &proj.edge;
     let mut best: HashMap<Vec<u64>, Candidate> = HashMap::new();
@@ -493,8 +494,10 @@ fn candidates(
             if nv.slot == UNSEEN || nv.parent == u {
                 continue;
             }
-            let length =
-                du + distance(positions[ui], positions[vi]) + seal_penalty(s, ui, vi) + nv.dist;
+            let length = du
+                + distance(positions.get(ui), positions.get(vi))
+                + seal_penalty(s, ui, vi)
+                + nv.dist;
             if length >= limit {
                 continue;
             }
@@ -581,12 +584,13 @@ fn spread_points(s: &Surface, k: usize) -> Vec<u32> {
     let mut nearest: Array<f64> = s.store().filled(n, f64::INFINITY);
     let mut points = Vec::with_capacity(k);
     let mut next = 0u32;
+    let at = s.positions.points();
     for _ in 0..k.min(n) {
         points.push(next);
-        let p = s.positions[next as usize];
+        let p = s.positions.get(next as usize);
         let mut far = (0.0, 0u32);
         for (v, d) in nearest.iter_mut().enumerate() {
-            *d = d.min(d2(p, s.positions[v]));
+            *d = d.min(d2(p, at.get(v)));
             if *d > far.0 {
                 far = (*d, v as u32);
             }

@@ -26,7 +26,7 @@
 //! half-edge.
 
 use crate::error::{Element, Error, Position, Result};
-use crate::mesh::{Mesh, VertexId};
+use crate::mesh::{Mesh, Points, Positions, VertexId};
 use crate::storage::{sort, Array, Store};
 use crate::topology::edges::EdgeTable;
 use crate::topology::unionfind::ParityUnionFind;
@@ -42,8 +42,8 @@ use crate::topology::Components;
 pub struct Surface {
     /// The input vertex id of each local vertex.
     pub global: Array<VertexId>,
-    /// Positions of the local vertices.
-    pub positions: Array<[f64; 3]>,
+    /// Positions of the local vertices (single precision when the input's are exactly).
+    pub positions: Positions,
     /// Triangles in local ids, counter-clockwise seen from outside. Empty for the surfaces
     /// of [`Surface::extract_all`] (the pipeline's), which keep only the rings: later steps
     /// walk the rings, and [`Surface::faces`] lists the same faces.
@@ -242,8 +242,8 @@ impl Surface {
                 .map(|t| t.map(|v| local[v as usize])),
         );
         drop(local);
-        let positions: Array<[f64; 3]> =
-            store.from_fn(global.len(), |i| mesh.positions[global[i] as usize]);
+        let positions =
+            Positions::gather(&store, global.len(), |i| mesh.positions[global[i] as usize]);
         let bad = |element: String, reason: String| {
             Error::input(path, Element::named(&element), Position::Unknown, reason)
         };
@@ -267,7 +267,7 @@ impl Surface {
             }
         };
 
-        orient_outward(&positions, &mut triangles, &link_start, &mut link);
+        orient_outward(positions.points(), &mut triangles, &link_start, &mut link);
         Ok(Surface {
             global,
             positions,
@@ -451,14 +451,9 @@ fn extract_all_consistent(
     // Without a triangle list to take their place, the bucketed faces are spent (12 bytes a
     // face less at the extraction's peak, which is the run's on large meshes).
     let mut faces = Some(faces).filter(|_| with_triangles);
-    let mut positions: Array<[f64; 3]> = store.zeroed(n);
-    {
-        // Gathered rather than scattered: random reads overlap, random writes to fresh
-        // memory do not.
-        for (p, &g) in positions.iter_mut().zip(order.iter()) {
-            *p = points[g as usize];
-        }
-    }
+    // Gathered rather than scattered: random reads overlap, random writes to fresh memory
+    // do not.
+    let positions = Positions::gather(&store, n, |i| points[order[i] as usize]);
     let (count, comp) = components_in_sweep_order(&store, triangles, &rank, &link_start, &link);
     drop(rank);
 
@@ -470,12 +465,13 @@ fn extract_all_consistent(
     } else {
         drop(faces.take());
         let parts = split_components(&store, count, &comp, &order, &positions, &link_start, &link);
+        drop(positions);
         (parts, None)
     };
     let mut out = Vec::with_capacity(parts.len());
     for (global, positions, link_start, mut link) in parts {
         if !with_triangles {
-            orient_outward_rings(&positions, &link_start, &mut link);
+            orient_outward_rings(positions.points(), &link_start, &mut link);
             out.push(Surface {
                 global,
                 positions,
@@ -499,7 +495,7 @@ fn extract_all_consistent(
             }
             debug_assert!(next.next().is_none());
         }
-        orient_outward(&positions, &mut triangles, &link_start, &mut link);
+        orient_outward(positions.points(), &mut triangles, &link_start, &mut link);
         out.push(Surface {
             global,
             positions,
@@ -631,7 +627,7 @@ fn components_in_sweep_order(
 }
 
 /// One component's input ids, positions, ring offsets and rings.
-type Parts = (Array<VertexId>, Array<[f64; 3]>, Array<u32>, Array<u32>);
+type Parts = (Array<VertexId>, Positions, Array<u32>, Array<u32>);
 
 /// Splits arrays in the sweep positions of all vertices into each component's, in local ids
 /// (the position among the component's vertices): every array is read front to back and each
@@ -641,7 +637,7 @@ fn split_components(
     count: u32,
     comp: &[u32],
     order: &[u32],
-    positions: &[[f64; 3]],
+    positions: &Positions,
     link_start: &[u32],
     link: &[u32],
 ) -> Vec<Parts> {
@@ -654,12 +650,11 @@ fn split_components(
         sizes[c] += 1;
         half_edges[c] += (link_start[i + 1] - link_start[i]) as usize;
     }
-    let mut parts: Vec<Parts> = (0..ncomp)
+    let mut parts: Vec<(Array<VertexId>, Array<u32>, Array<u32>)> = (0..ncomp)
         .map(|c| {
             let mut start: Array<u32> = store.with_capacity(sizes[c] + 1);
             start.push(0);
             (
-                store.with_capacity(sizes[c]),
                 store.with_capacity(sizes[c]),
                 start,
                 store.with_capacity(half_edges[c]),
@@ -668,22 +663,48 @@ fn split_components(
         .collect();
     let local: &[u32] = &local;
     for i in 0..order.len() {
-        let (global, pos, start, ring) = &mut parts[comp[i] as usize];
+        let (global, start, ring) = &mut parts[comp[i] as usize];
         global.push(order[i]);
-        pos.push(positions[i]);
         for &w in &link[link_start[i] as usize..link_start[i + 1] as usize] {
             ring.push(local[w as usize]);
         }
         start.push(ring.len() as u32);
     }
+    // Each component's positions in the precision of the whole.
+    fn split<T: bytemuck::Pod>(
+        store: &Store,
+        sizes: &[usize],
+        comp: &[u32],
+        rows: &[T],
+    ) -> Vec<Array<T>> {
+        let mut out: Vec<Array<T>> = sizes.iter().map(|&n| store.with_capacity(n)).collect();
+        for (&c, &r) in comp.iter().zip(rows) {
+            out[c as usize].push(r);
+        }
+        out
+    }
+    let positions: Vec<Positions> = match positions {
+        Positions::Single(p) => split(store, &sizes, comp, p)
+            .into_iter()
+            .map(Positions::Single)
+            .collect(),
+        Positions::Double(p) => split(store, &sizes, comp, p)
+            .into_iter()
+            .map(Positions::Double)
+            .collect(),
+    };
     parts
+        .into_iter()
+        .zip(positions)
+        .map(|((global, start, ring), pos)| (global, pos, start, ring))
+        .collect()
 }
 
 /// The signed volume enclosed by the faces, six times over.
-fn volume(positions: &[[f64; 3]], faces: impl Iterator<Item = [u32; 3]>) -> f64 {
+fn volume(positions: Points, faces: impl Iterator<Item = [u32; 3]>) -> f64 {
     faces
         .map(|t| {
-            let [a, b, c] = t.map(|v| positions[v as usize]);
+            let [a, b, c] = t.map(|v| positions.get(v as usize));
             a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
                 + a[2] * (b[0] * c[1] - b[1] * c[0])
         })
@@ -700,7 +721,7 @@ fn reverse_rings(link_start: &[u32], link: &mut [u32]) {
 /// [`orient_outward`] for a surface known by its rings alone: the volume summed over the
 /// faces of the rings as they are before any flip, the order in which `triangles` would list
 /// them at that point, so the decision is the same to the last bit.
-fn orient_outward_rings(positions: &[[f64; 3]], link_start: &[u32], link: &mut [u32]) {
+fn orient_outward_rings(positions: Points, link_start: &[u32], link: &mut [u32]) {
     if volume(positions, ring_faces(link_start, link)) < 0.0 {
         reverse_rings(link_start, link);
     }
@@ -723,7 +744,7 @@ fn ring_faces<'a>(link_start: &'a [u32], link: &'a [u32]) -> impl Iterator<Item 
 /// Flips the surface when its faces point inward (a negative enclosed volume): every face,
 /// and every ring reversed from the same first neighbour.
 fn orient_outward(
-    positions: &[[f64; 3]],
+    positions: Points,
     triangles: &mut [[u32; 3]],
     link_start: &[u32],
     link: &mut [u32],
@@ -894,7 +915,7 @@ mod tests {
         assert_eq!(s.genus(), 0);
         // Face (0, 2, 1) is outward (normal -z); around 0 seen from outside, 2 then 1.
         for t in &s.triangles {
-            let [a, b, c] = t.map(|v| s.positions[v as usize]);
+            let [a, b, c] = t.map(|v| s.positions.get(v as usize));
             let n = [
                 (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]),
                 (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2]),
@@ -985,7 +1006,7 @@ mod tests {
                 listed.sort_unstable();
                 assert_eq!(faces, listed);
                 // Outward: a positive enclosed volume.
-                assert!(volume(&a.positions, a.faces()) > 0.0);
+                assert!(volume(a.positions.points(), a.faces()) > 0.0);
             }
         }
     }
@@ -1005,6 +1026,7 @@ mod tests {
             // Local ids in height order: the heights do not decrease.
             let h: Vec<f64> = s
                 .positions
+                .points()
                 .iter()
                 .map(|p| 0.3 * p[0] + 0.5 * p[1] + 0.8 * p[2])
                 .collect();

@@ -226,7 +226,7 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
         };
         // The rings, as the pipeline hands them over (extract_all keeps no triangle list).
         let c = loops::classify::classify_bounded(
-            &surface.positions,
+            surface.positions.points(),
             hantun::linking::Faces::Rings {
                 starts: &surface.link_start,
                 link: &surface.link,
