@@ -91,6 +91,29 @@ impl Positions {
         Positions::Single(single)
     }
 
+    /// `positions` narrowed to single precision when every coordinate allows it exactly
+    /// (the double array is then freed), else kept as they are.
+    pub fn narrow(positions: Array<[f64; 3]>) -> Positions {
+        let exact = positions.iter().all(|p| {
+            p.iter()
+                .all(|&x| f64::from(x as f32).to_bits() == x.to_bits())
+        });
+        if exact {
+            let store = positions.store().clone();
+            Positions::gather(&store, positions.len(), |i| positions[i])
+        } else {
+            Positions::Double(positions)
+        }
+    }
+
+    /// The positions in double precision (exact: single ones widen without rounding).
+    pub fn into_double(self) -> Array<[f64; 3]> {
+        match self {
+            Positions::Single(a) => a.store().clone().from_fn(a.len(), |i| a[i].map(f64::from)),
+            Positions::Double(a) => a,
+        }
+    }
+
     /// A view for reading.
     #[inline]
     pub fn points(&self) -> Points<'_> {
@@ -207,7 +230,7 @@ mod tests {
     #[test]
     fn positions_narrow_only_when_exact() {
         let store = Store::in_memory();
-        let exact = [[0.5, -1.25, 3.0], [1e30, 0.0, -0.0]];
+        let exact = [[0.5, -1.25, 3.0], [2f64.powi(100), 0.0, -0.0]];
         let p = Positions::gather(&store, 2, |i| exact[i]);
         assert!(matches!(p, Positions::Single(_)));
         assert_eq!(p.to_vec(), exact.to_vec());
@@ -223,5 +246,12 @@ mod tests {
             assert!(matches!(r, Positions::Double(_)));
         }
         assert!(Positions::gather(&store, 0, |_| unreachable!()).is_empty());
+        // Narrowing an array, and back.
+        let a: Array<[f64; 3]> = store.from_vec(exact.to_vec());
+        let n = Positions::narrow(a.clone());
+        assert!(matches!(n, Positions::Single(_)));
+        assert_eq!(n.into_double(), a);
+        let b: Array<[f64; 3]> = store.from_vec(inexact.to_vec());
+        assert_eq!(Positions::narrow(b.clone()), Positions::Double(b));
     }
 }

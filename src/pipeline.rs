@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::loops::{self, classify, walk};
-use crate::mesh::Mesh;
+use crate::mesh::{Mesh, Positions};
 use crate::output::{ComponentReport, HoleReport, InputSummary, Loop, LoopsFile, FORMAT};
 use crate::progress::{Observer, Phase, Silent};
 use crate::reeb::{self, sweep};
@@ -105,7 +105,10 @@ pub fn find_loops_observed(
 
 /// [`find_loops_observed`] on a mesh it owns: the mesh is dropped as soon as the surfaces
 /// are extracted (they hold their own positions), which saves its positions and
-/// triangles, about 48 bytes per vertex, for the rest of the run.
+/// triangles, about 48 bytes per vertex, for the rest of the run. Positions that are single
+/// precision floats exactly (a PLY of floats) are narrowed before the extraction, which
+/// takes 12 bytes per vertex off its peak; the result is the same (see
+/// [`crate::mesh::Positions`]).
 ///
 /// # Errors
 /// As [`find_loops`].
@@ -115,8 +118,40 @@ pub fn find_loops_owned(
     options: &LoopOptions,
     observer: &dyn Observer,
 ) -> Result<LoopsFile> {
-    let extracted = extract(&mesh, path, options, observer)?;
-    drop(mesh);
+    let dir = direction(options)?;
+    let Mesh {
+        positions,
+        triangles,
+        polygons,
+    } = mesh;
+    let store = positions.store().clone();
+    observer.begin(Phase::Surface, triangles.len() as u64);
+    let warnings = degenerate_faces(&triangles);
+    let narrowed = Positions::narrow(positions);
+    let extracted = match Surface::extract_all_closed(narrowed.points(), &triangles, &store, dir) {
+        Some(surfaces) => {
+            observer.advance(triangles.len() as u64);
+            let (vertices, faces) = (narrowed.len() as u64, triangles.len() as u64);
+            drop(narrowed);
+            drop(triangles);
+            Extracted {
+                dir,
+                surfaces,
+                warnings,
+                vertices,
+                faces,
+                sealed: None,
+            }
+        }
+        None => {
+            let mesh = Mesh {
+                positions: narrowed.into_double(),
+                triangles,
+                polygons,
+            };
+            extract_general(&mesh, path, options, observer, dir, warnings, true)?
+        }
+    };
     finish(extracted, path, options, observer)
 }
 
@@ -147,22 +182,47 @@ fn extract(
 ) -> Result<Extracted> {
     let dir = direction(options)?;
     observer.begin(Phase::Surface, mesh.triangles.len() as u64);
-    let mut warnings = Vec::new();
-    let degenerate = mesh
-        .triangles
+    let warnings = degenerate_faces(&mesh.triangles);
+    extract_general(mesh, path, options, observer, dir, warnings, false)
+}
+
+/// The warning about degenerate faces, if there are any.
+fn degenerate_faces(triangles: &[[u32; 3]]) -> Vec<String> {
+    let degenerate = triangles
         .iter()
         .filter(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
         .count();
     if degenerate > 0 {
-        warnings.push(format!(
+        vec![format!(
             "{degenerate} degenerate faces (a repeated vertex) were left out"
-        ));
+        )]
+    } else {
+        Vec::new()
     }
+}
+
+/// [`extract`] once the phase has begun: the fast path (unless `fast_failed`: the caller
+/// tried it), then (for a mesh that is not closed, manifold and consistently oriented) the
+/// general one with its errors and the holes.
+fn extract_general(
+    mesh: &Mesh,
+    path: &Path,
+    options: &LoopOptions,
+    observer: &dyn Observer,
+    dir: [f64; 3],
+    mut warnings: Vec<String>,
+    fast_failed: bool,
+) -> Result<Extracted> {
     // Validate and extract every component first, so that the first bad one is reported
     // before any work is done. A closed mesh passes at once; only a failure pays for the
     // search for holes.
     let mut sealed: Option<Sealing> = None;
-    let surfaces: Vec<Surface> = match Surface::extract_all(mesh, path, dir) {
+    let first = if fast_failed {
+        Surface::extract_all_general(mesh, path, dir)
+    } else {
+        Surface::extract_all(mesh, path, dir)
+    };
+    let surfaces: Vec<Surface> = match first {
         Ok(s) => s,
         Err(e) if options.holes == HolePolicy::Error => return Err(with_counts(e, mesh)),
         Err(e) => {

@@ -62,16 +62,26 @@ fn pushes_through_the_solid_are_caught_and_retried() {
     // The hole rings link the beam rings between them pushed outward.
     assert_eq!(good.lk(3, 0).abs() + good.lk(3, 1).abs(), 2);
     let wild = [(3.0, DIRECTIONS[0])];
-    let err =
-        linking_numbers_with((&s.positions).into(), Faces::Triangles(&s.faces), &walks, &wild).unwrap_err();
+    let err = linking_numbers_with(
+        (&s.positions).into(),
+        Faces::Triangles(&s.faces),
+        &walks,
+        &wild,
+    )
+    .unwrap_err();
     assert!(
         matches!(&err, Error::Internal(msg) if msg.contains("but the intersection number is")),
         "{err}"
     );
     let mut attempts = wild.to_vec();
     attempts.extend(default_attempts());
-    let retried =
-        linking_numbers_with((&s.positions).into(), Faces::Triangles(&s.faces), &walks, &attempts).unwrap();
+    let retried = linking_numbers_with(
+        (&s.positions).into(),
+        Faces::Triangles(&s.faces),
+        &walks,
+        &attempts,
+    )
+    .unwrap();
     assert_eq!(retried.stats.passes, 2);
     assert!(retried.stats.retried_pairs > 0);
     assert_eq!(retried.lk, good.lk);
@@ -108,8 +118,13 @@ fn every_direction_and_a_smaller_push_give_the_same_numbers() {
     for d in [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]] {
         let mut attempts = vec![(REL_EPS, d)];
         attempts.extend(default_attempts());
-        let n = linking_numbers_with((&s.positions).into(), Faces::Triangles(&s.faces), &walks, &attempts)
-            .unwrap();
+        let n = linking_numbers_with(
+            (&s.positions).into(),
+            Faces::Triangles(&s.faces),
+            &walks,
+            &attempts,
+        )
+        .unwrap();
         assert_eq!(n.lk, want.lk);
     }
 }

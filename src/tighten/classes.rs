@@ -22,7 +22,7 @@
 //! # Memory
 //! Kept: 1/4 byte per half-edge for the bitmap and its ranks, 4 bytes per half-edge with a
 //! non-zero class, `8 * ceil(2g / 64)` bytes per edge with a non-zero class. While built:
-//! 12 bytes per face, the breadth-first front, and a list of the dual paths' edges (8 bytes
+//! 8 bytes per face, the breadth-first front, and a list of the dual paths' edges (8 bytes
 //! per step).
 
 use crate::storage::Array;
@@ -117,8 +117,8 @@ impl Classes {
     /// The classes of the edges of `s`, with its arrays from `s`'s store.
     ///
     /// # Panics
-    /// If the number of left-over edges is not twice the genus (not a closed orientable
-    /// surface; a [`Surface`] always is one).
+    /// If the number of left-over edges is not twice the genus, or the faces are not one
+    /// tree of C (not a connected closed orientable surface; a [`Surface`] always is one).
     pub fn new(s: &Surface) -> Classes {
         let store = s.store();
         let nv = s.vertex_count();
@@ -177,9 +177,10 @@ impl Classes {
             }
         }
 
-        // C: breadth-first spanning forest of the faces avoiding T. Per face: depth, parent
-        // face, and the edge to the parent (as its half-edge leaving the smaller end).
-        let mut depth: Array<u32> = store.filled(nf, NONE);
+        // C: breadth-first spanning forest of the faces avoiding T. Per face: its parent face
+        // (itself for a root) and the edge to the parent (as its half-edge leaving the
+        // smaller end). No depths: the dual paths meet where a walk from one face finds the
+        // other's path to the root marked (4 bytes a face less).
         let mut parent: Array<u32> = store.filled(nf, NONE);
         let mut up: Array<u32> = store.filled(nf, NONE);
         let mut in_cotree = RankedBits::new(nh);
@@ -189,10 +190,10 @@ impl Classes {
             let mut queue: std::collections::VecDeque<[u32; 2]> = Default::default();
             for a in 0..nv as u32 {
                 for hc in s.half_edges(a) {
-                    if !corners.contains(hc) || depth[corners.rank(hc) as usize] != NONE {
+                    if !corners.contains(hc) || parent[corners.rank(hc) as usize] != NONE {
                         continue;
                     }
-                    depth[corners.rank(hc) as usize] = 0;
+                    parent[corners.rank(hc) as usize] = corners.rank(hc);
                     queue.push_back([hc, a]);
                     while let Some([hc, a]) = queue.pop_front() {
                         let f = corners.rank(hc);
@@ -205,8 +206,7 @@ impl Classes {
                             let back = find(s, y, x);
                             let (gc, ga) = corner_of(y, back);
                             let g = corners.rank(gc) as usize;
-                            if depth[g] == NONE {
-                                depth[g] = depth[f as usize] + 1;
+                            if parent[g] == NONE {
                                 parent[g] = f;
                                 up[g] = if x < y { side } else { back };
                                 in_cotree.set(side);
@@ -239,26 +239,54 @@ impl Classes {
         let genus = leftover.len() / 2;
         let words = leftover.len().div_ceil(64);
 
-        // (edge, bit) for every left-over edge and every edge of its dual path.
+        // (edge, bit) for every left-over edge and every edge of its dual path: the tree
+        // paths from its two faces up to where they meet (the same faces of C are in one
+        // tree: the surface is connected through the faces).
         let mut marks: Vec<(u32, u32)> = Vec::new();
+        let mut on_path = vec![0u64; nf.div_ceil(64)];
+        let marked = |m: &[u64], f: u32| m[f as usize / 64] >> (f % 64) & 1 == 1;
+        let flip = |m: &mut [u64], f: u32| m[f as usize / 64] ^= 1 << (f % 64);
         for (k, &(h, v)) in leftover.iter().enumerate() {
             let k = k as u32;
             marks.push((h, k));
             let w = link[h as usize];
             let (c1, _) = corner_of(v, h);
             let (c2, _) = corner_of(w, find(s, w, v));
-            let (mut f1, mut f2) = (corners.rank(c1), corners.rank(c2));
-            while f1 != f2 {
-                let f = if depth[f1 as usize] >= depth[f2 as usize] {
-                    &mut f1
-                } else {
-                    &mut f2
-                };
-                marks.push((up[*f as usize], k));
-                *f = parent[*f as usize];
+            let (f1, f2) = (corners.rank(c1), corners.rank(c2));
+            // Mark f1's path to its root, walk f2's up to the first marked face (where they
+            // meet), then f1's up to it; unmark.
+            let mut f = f1;
+            loop {
+                flip(&mut on_path, f);
+                if parent[f as usize] == f {
+                    break;
+                }
+                f = parent[f as usize];
+            }
+            let mut meet = f2;
+            while !marked(&on_path, meet) {
+                assert!(
+                    parent[meet as usize] != meet,
+                    "classes: the faces of a left-over edge are in two trees of C"
+                );
+                marks.push((up[meet as usize], k));
+                meet = parent[meet as usize];
+            }
+            let mut f = f1;
+            while f != meet {
+                marks.push((up[f as usize], k));
+                f = parent[f as usize];
+            }
+            let mut f = f1;
+            loop {
+                flip(&mut on_path, f);
+                if parent[f as usize] == f {
+                    break;
+                }
+                f = parent[f as usize];
             }
         }
-        drop(depth);
+        drop(on_path);
         drop(parent);
         drop(up);
         marks.sort_unstable();

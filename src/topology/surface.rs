@@ -195,17 +195,41 @@ impl Surface {
     ) -> Result<Vec<Surface>> {
         match extract_all_consistent(mesh, direction, false) {
             Some(surfaces) => Ok(surfaces),
-            None => {
-                let labels = crate::topology::components(mesh);
-                (0..labels.count)
-                    .map(|c| {
-                        let mut s = Surface::extract_ordered(mesh, &labels, c, path, direction)?;
-                        s.triangles = s.store().with_capacity(0);
-                        Ok(s)
-                    })
-                    .collect()
-            }
+            None => Surface::extract_all_general(mesh, path, direction),
         }
+    }
+
+    /// The fast path of [`Surface::extract_all`] alone, on positions of either precision
+    /// (for a caller that narrowed its mesh's positions, [`Positions::narrow`]): `None` when
+    /// some component is not closed, manifold and consistently oriented, and the general
+    /// path (with its errors naming the element) must run on the mesh.
+    pub fn extract_all_closed(
+        positions: Points,
+        triangles: &[[u32; 3]],
+        store: &Store,
+        direction: [f64; 3],
+    ) -> Option<Vec<Surface>> {
+        extract_consistent_in(positions, triangles, store, direction, false)
+    }
+
+    /// The general path of [`Surface::extract_all`], without trying the fast one first (for
+    /// a caller whose [`Surface::extract_all_closed`] returned `None`).
+    ///
+    /// # Errors
+    /// As [`Surface::extract_all`].
+    pub fn extract_all_general(
+        mesh: &Mesh,
+        path: &std::path::Path,
+        direction: [f64; 3],
+    ) -> Result<Vec<Surface>> {
+        let labels = crate::topology::components(mesh);
+        (0..labels.count)
+            .map(|c| {
+                let mut s = Surface::extract_ordered(mesh, &labels, c, path, direction)?;
+                s.triangles = s.store().with_capacity(0);
+                Ok(s)
+            })
+            .collect()
     }
 
     fn build(
@@ -298,8 +322,24 @@ fn extract_all_consistent(
     direction: [f64; 3],
     with_triangles: bool,
 ) -> Option<Vec<Surface>> {
-    let store = mesh.positions.store().clone();
-    let (points, triangles): (&[[f64; 3]], &[[u32; 3]]) = (&mesh.positions, &mesh.triangles);
+    extract_consistent_in(
+        (&mesh.positions).into(),
+        &mesh.triangles,
+        mesh.positions.store(),
+        direction,
+        with_triangles,
+    )
+}
+
+/// [`extract_all_consistent`] on positions of either precision, arrays from `store`.
+fn extract_consistent_in(
+    points: Points,
+    triangles: &[[u32; 3]],
+    store: &Store,
+    direction: [f64; 3],
+    with_triangles: bool,
+) -> Option<Vec<Surface>> {
+    let store = store.clone();
     let nv = points.len();
     let proper = |t: &[u32; 3]| t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
     // Degrees in input ids, where a face's vertices are near each other in memory; a vertex
@@ -314,14 +354,14 @@ fn extract_all_consistent(
         }
     }
     let d = direction;
-    let height = |p: &[f64; 3]| p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
+    let height = |p: [f64; 3]| p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
     // Sized first: grown by doubling, the array would be copied and faulted in twice over.
     let mut keys: Array<[u64; 2]> = store.zeroed(degree.iter().filter(|&&d| d > 0).count());
     for (k, v) in keys.iter_mut().zip((0..nv).filter(|&v| degree[v] > 0)) {
         // The degree rides along in the low half (ids are unique, so it never decides the
         // order), which spares a random read of `degree` per vertex in sweep order.
         *k = [
-            height_key(height(&points[v])),
+            height_key(height(points.get(v))),
             (v as u64) << 32 | degree[v] as u64,
         ];
     }
@@ -453,7 +493,7 @@ fn extract_all_consistent(
     let mut faces = Some(faces).filter(|_| with_triangles);
     // Gathered rather than scattered: random reads overlap, random writes to fresh memory
     // do not.
-    let positions = Positions::gather(&store, n, |i| points[order[i] as usize]);
+    let positions = Positions::gather(&store, n, |i| points.get(order[i] as usize));
     let (count, comp) = components_in_sweep_order(&store, triangles, &rank, &link_start, &link);
     drop(rank);
 

@@ -90,8 +90,10 @@ fn lifted_and_dual_loops_are_a_basis_of_h1() {
                     is_closed_walk(&surface, w),
                     "{name}: loop {i} is a closed walk"
                 );
-                let poly: Vec<[f64; 3]> =
-                    w.iter().map(|&v| surface.positions.get(v as usize)).collect();
+                let poly: Vec<[f64; 3]> = w
+                    .iter()
+                    .map(|&v| surface.positions.get(v as usize))
+                    .collect();
                 rows.push(core_linking(&shape, &poly));
             }
             for (i, w) in initial.lifted.iter().enumerate() {
