@@ -265,7 +265,7 @@ struct Node {
 }
 
 /// Scratch arrays of one shortest-path tree, reused across trees of a thread; only the
-/// entries of `touched` are valid and reset.
+/// entries of the vertices in `nodes` are valid and reset.
 ///
 /// The only per-vertex array is `at`, 4 bytes per vertex from the surface's store; what a
 /// vertex of the tree needs (its distance, parent, settling order and classes) lives in
@@ -277,14 +277,15 @@ struct Node {
 struct Scratch {
     /// Index in `nodes` of each vertex reached (`u32::MAX`: not reached).
     at: Array<u32>,
+    /// The root first; the vertex of any other is the far end of its [`Node::edge`] (so no
+    /// list of the vertices reached is kept for the reset).
     nodes: Vec<Node>,
+    root: u32,
     /// Full classes of tree paths, by [`Node::cls`] (a store array: a ball of millions of
     /// vertices on a huge mesh spills rather than exhausting the budget).
     class: Array<u64>,
     /// Projected classes of tree paths, by [`Node::cls`].
     proj: Array<u64>,
-    /// The vertex of each entry of `nodes`.
-    touched: Vec<u32>,
     settled: Vec<u32>,
 }
 
@@ -296,21 +297,25 @@ impl Scratch {
         Scratch {
             at: store.filled(n, UNSEEN),
             nodes: Vec::new(),
+            root: UNSEEN,
             class: store.with_capacity(0),
             proj: store.with_capacity(0),
-            touched: Vec::new(),
             settled: Vec::new(),
         }
     }
 
-    fn reset(&mut self) {
-        for &v in &self.touched {
+    fn reset(&mut self, link: &[u32]) {
+        for (i, n) in self.nodes.iter().enumerate() {
+            let v = if i == 0 {
+                self.root
+            } else {
+                link[n.edge as usize]
+            };
             self.at[v as usize] = UNSEEN;
         }
         self.nodes.clear();
         self.class.clear();
         self.proj.clear();
-        self.touched.clear();
         self.settled.clear();
     }
 
@@ -338,7 +343,8 @@ impl Scratch {
         radius: f64,
         until: Option<[u32; 2]>,
     ) {
-        self.reset();
+        self.reset(&s.link);
+        self.root = root;
         let mut waiting = until.map_or(0, |[u, v]| 1 + (u != v) as usize);
         let (w, pw) = (ann.words(), proj.words);
         // Plain slices for the hot loop: an `Array` dereference checks its backing, and
@@ -348,8 +354,8 @@ impl Scratch {
             nodes,
             class,
             proj: pclass,
-            touched,
             settled,
+            ..
         } = self;
         let at: &mut [u32] = at;
         let (link, starts, positions): (&[u32], &[u32], Points) =
@@ -364,7 +370,6 @@ impl Scratch {
             slot: UNSEEN,
             cls: 0,
         });
-        touched.push(root);
         heap.push(Queued(0.0, root));
         while let Some(Queued(d, x)) = heap.pop() {
             let xi = x as usize;
@@ -438,7 +443,6 @@ impl Scratch {
                         slot: UNSEEN,
                         cls: 0,
                     });
-                    touched.push(y);
                     heap.push(Queued(nd, y));
                 } else {
                     let n = &mut nodes[ty as usize];
