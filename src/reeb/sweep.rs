@@ -26,6 +26,9 @@ use crate::storage::Array;
 use crate::topology::surface::Surface;
 
 const NIL: u32 = u32::MAX;
+/// Rings up to this long are scanned at full length (the vector compares are cheaper than
+/// a mispredicted loop exit).
+const SCAN: usize = 16;
 
 /// A crossed edge in a contour list.
 #[derive(Debug, Clone, Copy)]
@@ -110,8 +113,6 @@ pub struct Sweep<'a> {
     slot_mask: usize,
     /// Whether `rank` is the identity, so that heights compare as local ids.
     identity: bool,
-    /// Room for the lower items of a regular vertex.
-    scratch: Vec<u32>,
     contours: Vec<Contour>,
     free_contours: Vec<u32>,
     live: usize,
@@ -172,7 +173,6 @@ pub fn run(
         item_of: surface.store().zeroed(slots),
         slot_mask,
         identity,
-        scratch: Vec::new(),
         contours: Vec::new(),
         free_contours: Vec::new(),
         live: 0,
@@ -309,10 +309,26 @@ impl<'a> Sweep<'a> {
     fn lower_item(&self, v: u32, h: usize) -> u32 {
         let w = self.link[h] as usize;
         let (a, b) = (self.link_start[w] as usize, self.link_start[w + 1] as usize);
-        let k = self.link[a..b]
-            .iter()
-            .position(|&x| x == v)
-            .expect("a closed manifold surface has both half-edges of each edge");
+        let k = match self.link.get(a..a + SCAN) {
+            // A scan of fixed length, without branches: where `v` sits in the ring is
+            // random, and an early exit would be mispredicted about once per call.
+            Some(window) if b - a <= SCAN => {
+                let mut found = 0u32;
+                for (i, &x) in window.iter().enumerate() {
+                    found |= ((x == v) as u32) << i;
+                }
+                found &= (1u32 << (b - a)) - 1;
+                assert!(
+                    found != 0,
+                    "a closed manifold surface has both half-edges of each edge"
+                );
+                found.trailing_zeros() as usize
+            }
+            _ => self.link[a..b]
+                .iter()
+                .position(|&x| x == v)
+                .expect("a closed manifold surface has both half-edges of each edge"),
+        };
         self.item_of[(a + k) & self.slot_mask].wrapping_sub(1)
     }
 
@@ -390,9 +406,22 @@ impl<'a> Sweep<'a> {
             // The common case without allocation: the lower link as a bit mask; a regular
             // vertex has one run, i.e. one lower slot whose predecessor is upper.
             let mut mask = 0u64;
+            let base = self.link_start[v as usize] as usize;
             if self.identity {
-                for (j, &w) in nb.iter().enumerate() {
-                    mask |= ((w < v) as u64) << j;
+                match self.link.get(base..base + SCAN) {
+                    // Past the ring the slots are other vertices' (masked off below).
+                    Some(window) if d <= SCAN => {
+                        let mut m = 0u32;
+                        for (j, &w) in window.iter().enumerate() {
+                            m |= ((w < v) as u32) << j;
+                        }
+                        mask = m as u64;
+                    }
+                    _ => {
+                        for (j, &w) in nb.iter().enumerate() {
+                            mask |= ((w < v) as u64) << j;
+                        }
+                    }
                 }
             } else {
                 for (j, &w) in nb.iter().enumerate() {
@@ -400,6 +429,7 @@ impl<'a> Sweep<'a> {
                 }
             }
             let full = if d == 64 { u64::MAX } else { (1u64 << d) - 1 };
+            mask &= full;
             let prev = ((mask << 1) | (mask >> (d - 1))) & full;
             let run_starts = mask & !prev;
             if mask != 0 && mask != full && run_starts.count_ones() == 1 {
@@ -480,19 +510,15 @@ impl<'a> Sweep<'a> {
 
     fn regular(&mut self, v: u32, low: Run, up: Run) {
         let base = self.link_start[v as usize] as usize;
-        let d = self.ring(v).len();
-        // Each lower item found once (a scan of the lower neighbour's ring each).
-        let mut lows = std::mem::take(&mut self.scratch);
-        lows.clear();
-        lows.extend((0..low.len).map(|j| self.lower_item(v, base + wrap(low.start + j, d))));
-        let (first, last) = (lows[0], lows[low.len - 1]);
+        // Only the run's first item is looked up (a scan of the lower neighbour's ring): the
+        // others follow it in its contour, counter-clockwise as the run goes.
+        let first = self.lower_item(v, base + low.start);
         let start = self.items[first as usize].prev;
-        let end = self.items[last as usize].next;
         let c = self.items[first as usize].contour;
-        self.debug_check_run(v, low, start, end);
         // The tracked edge of a lifted path may be consumed here: the path steps up to v.
         let mut advanced = NIL;
-        for &it in &lows {
+        let mut it = first;
+        for _ in 0..low.len {
             if let Some(l) = &mut self.lifting {
                 let a = l.tracker_of[it as usize];
                 if a != NIL {
@@ -501,9 +527,12 @@ impl<'a> Sweep<'a> {
                     advanced = a;
                 }
             }
+            // A freed item keeps its links until it is taken again, below.
             self.free_item(it);
+            it = self.items[it as usize].next;
         }
-        self.scratch = lows;
+        let end = it;
+        self.debug_check_run(v, low, start, end);
         let (ufirst, ulast) = self.upper_items(v, up, c);
         self.link(start, ufirst);
         self.link(ulast, end);
