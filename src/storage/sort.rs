@@ -168,29 +168,42 @@ impl Pass {
     }
 }
 
+/// Sorts `data` in lexicographic order with `scratch`, of the same length, as room for a
+/// pass: for runs that fit in cache (the buckets of a first pass over a larger array).
+///
+/// # Complexity
+/// O(n) time for keys spread out over their range, O(n log n) at worst; no memory besides
+/// `scratch` and the pass's bucket heads.
+pub fn sort_pairs_in(data: &mut [[u64; 2]], scratch: &mut [[u64; 2]]) {
+    sort_within(data, scratch);
+}
+
 /// Sorts `data` (one bucket) with `scratch`, of the same length, as room for a pass.
 ///
-/// The bucket is in cache, so a pass into twice as many buckets as records is cheap, and it
-/// leaves nearly every record alone in its bucket: the comparisons left are few.
+/// The bucket is in cache, so a pass into about as many buckets as records is cheap, and it
+/// leaves records out of order only within the small buckets: one insertion sort over the
+/// whole run then finishes them with few moves. Buckets too large for that (skewed keys) get a
+/// pass of their own first.
 fn sort_within(data: &mut [[u64; 2]], scratch: &mut [[u64; 2]]) {
     if data.len() <= SMALL {
         insertion_sort(data);
         return;
     }
     let first = |r: &[u64; 2]| r[0];
-    let bits = (log2(data.len()) + 1).min(TOP_BITS);
+    let bits = (log2(data.len()) - 1).min(TOP_BITS);
     let Some(pass) = Pass::plan(data, bits, first) else {
         data.sort_unstable_by_key(|r| r[1]);
         return;
     };
     let bounds = pass.scatter(data, scratch, first);
-    data.copy_from_slice(scratch);
     for w in bounds.windows(2) {
-        if w[1] - w[0] > 1 {
+        if w[1] - w[0] > SMALL as u32 {
             let range = w[0] as usize..w[1] as usize;
-            sort_within(&mut data[range.clone()], &mut scratch[range]);
+            sort_within(&mut scratch[range.clone()], &mut data[range]);
         }
     }
+    insertion_sort(scratch);
+    data.copy_from_slice(scratch);
 }
 
 /// The number of bits of `n`: floor(log2(n)) + 1 for n > 0.

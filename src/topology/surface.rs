@@ -70,6 +70,7 @@ fn height_key(h: f64) -> u64 {
 }
 
 /// The height whose [`height_key`] is `k`.
+#[cfg(test)]
 fn key_height(k: u64) -> f64 {
     f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
 }
@@ -315,47 +316,88 @@ fn extract_all_consistent(
     }
     let d = direction;
     let height = |p: &[f64; 3]| p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
-    // Sized first: grown by doubling, the array would be copied and faulted in twice over.
-    let mut keys: Array<[u64; 2]> = store.zeroed(degree.iter().filter(|&&d| d > 0).count());
-    for (k, v) in keys.iter_mut().zip((0..nv).filter(|&v| degree[v] > 0)) {
-        // The degree rides along in the low half (ids are unique, so it never decides the
-        // order), which spares a random read of `degree` per vertex in sweep order.
-        *k = [
-            height_key(height(&points[v])),
-            (v as u64) << 32 | degree[v] as u64,
-        ];
-    }
-    // Sorted as pairs, so that ties of height break by id.
-    let keys = if keys.len() as u64 * 16 <= store.run_bytes() {
-        let (lo, hi) = keys
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| {
-                let h = key_height(k[0]);
-                (lo.min(h), hi.max(h))
-            });
-        let finite = keys.iter().all(|k| key_height(k[0]).is_finite());
-        if finite && hi > lo && (hi - lo).is_finite() {
-            // Linear in the height: the float bits crowd most heights into a few exponents.
-            let scale = (1u64 << 52) as f64 / (hi - lo);
-            sort::sort_pairs_spread(keys, |k| ((key_height(k) - lo) * scale) as u64)
-        } else {
-            sort::sort_pairs(keys)
+    let (mut n, mut lo, mut hi, mut finite) = (0usize, f64::INFINITY, f64::NEG_INFINITY, true);
+    for (p, &g) in points.iter().zip(degree.iter()) {
+        if g > 0 {
+            let h = height(p);
+            n += 1;
+            (lo, hi) = (lo.min(h), hi.max(h));
+            finite &= h.is_finite();
         }
-    } else {
-        sort::sort_records(keys, store.run_bytes())
-    };
-    let n = keys.len();
-    let order: Array<u32> = store.from_fn(n, |i| (keys[i][1] >> 32) as u32);
+    }
+    let mut order: Array<u32> = store.zeroed(n);
     let mut rank: Array<u32> = store.filled(nv, u32::MAX);
     let mut link_start: Array<u32> = store.zeroed(n + 1);
     {
-        let (rank, start): (&mut [u32], &mut [u32]) = (&mut rank, &mut link_start);
-        for (i, k) in keys.iter().enumerate() {
-            rank[(k[1] >> 32) as usize] = i as u32;
-            start[i + 1] = start[i] + k[1] as u32;
+        let (order, rank, start): (&mut [u32], &mut [u32], &mut [u32]) =
+            (&mut order, &mut rank, &mut link_start);
+        // The degree rides along in the low half of each record (ids are unique, so it never
+        // decides the order), which spares a random read of `degree` per vertex in sweep
+        // order.
+        let record = |v: usize, h: f64| [height_key(h), (v as u64) << 32 | degree[v] as u64];
+        let mut i = 0;
+        let mut emit = |sorted: &[[u64; 2]]| {
+            for k in sorted {
+                order[i] = (k[1] >> 32) as u32;
+                rank[(k[1] >> 32) as usize] = i as u32;
+                start[i + 1] = start[i] + k[1] as u32;
+                i += 1;
+            }
+        };
+        if n as u64 * 16 <= store.run_bytes() && finite && hi > lo && (hi - lo).is_finite() {
+            // Bucketed linearly in the height (the float bits crowd most heights into a few
+            // exponents), a few thousand records a bucket, straight from the positions; each
+            // bucket is then sorted, and read out, while it is in cache.
+            let buckets = (n >> 11).next_power_of_two().clamp(1, 1 << 12);
+            let scale = buckets as f64 / (hi - lo);
+            let bucket = |h: f64| (((h - lo) * scale) as usize).min(buckets - 1);
+            let mut bounds = vec![0usize; buckets + 1];
+            for (p, &g) in points.iter().zip(degree.iter()) {
+                if g > 0 {
+                    bounds[bucket(height(p)) + 1] += 1;
+                }
+            }
+            for b in 0..buckets {
+                bounds[b + 1] += bounds[b];
+            }
+            let mut next = bounds.clone();
+            let mut keys: Array<[u64; 2]> = store.zeroed(n);
+            for (v, (p, &g)) in points.iter().zip(degree.iter()).enumerate() {
+                if g > 0 {
+                    let h = height(p);
+                    let at = &mut next[bucket(h)];
+                    keys[*at] = record(v, h);
+                    *at += 1;
+                }
+            }
+            let largest = bounds.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
+            // Skewed heights leave a large bucket, whose scratch space is an array.
+            let mut scratch: Array<[u64; 2]> = if largest <= 1 << 16 {
+                store.from_vec(vec![[0u64; 2]; largest])
+            } else {
+                store.zeroed(largest)
+            };
+            for w in bounds.windows(2) {
+                let run = &mut keys[w[0]..w[1]];
+                sort::sort_pairs_in(run, &mut scratch[..w[1] - w[0]]);
+                emit(run);
+            }
+        } else {
+            // Sized first: grown by doubling, the array would be copied and faulted in twice
+            // over.
+            let mut keys: Array<[u64; 2]> = store.zeroed(n);
+            for (k, v) in keys.iter_mut().zip((0..nv).filter(|&v| degree[v] > 0)) {
+                *k = record(v, height(&points[v]));
+            }
+            // Sorted as pairs, so that ties of height break by id.
+            let keys = if n as u64 * 16 <= store.run_bytes() {
+                sort::sort_pairs(keys)
+            } else {
+                sort::sort_records(keys, store.run_bytes())
+            };
+            emit(&keys);
         }
     }
-    drop(keys);
 
     // Faces in sweep positions, bucketed by the block of their lowest vertex.
     const BLOCK: u32 = 14;
@@ -414,12 +456,12 @@ fn extract_all_consistent(
     };
     let mut pairs: Array<u64> = store.zeroed(cap);
     let mut link: Array<u32> = store.zeroed(half_edges);
+    // The degrees are spent: their array holds the fill positions.
+    let mut fill = degree;
+    fill.truncate(n);
+    fill.copy_from_slice(&start[..n]);
     {
         let pairs: &mut [u64] = &mut pairs;
-        // The degrees are spent: their array holds the fill positions.
-        let mut fill = degree;
-        fill.truncate(n);
-        fill.copy_from_slice(&start[..n]);
         let fill: &mut [u32] = &mut fill;
         let (ring_out, order): (&mut [u32], &[u32]) = (&mut link, &order);
         let mut wrapped: Vec<u64> = Vec::new();
@@ -443,7 +485,10 @@ fn extract_all_consistent(
                     wrapped.extend_from_slice(&pairs[..range.len() - (cap - lo)]);
                     &mut wrapped[..]
                 };
-                chain(group, order, &mut ring_out[range])?;
+                chain(group, order, &mut ring_out[range.clone()])?;
+                // Its pairs are all in, so v's fill position is spent: the slot holds its
+                // parent in the union-find of the components from now on.
+                join_lower(fill, v, &ring_out[range]);
             }
         }
     }
@@ -459,7 +504,7 @@ fn extract_all_consistent(
             *p = points[g as usize];
         }
     }
-    let (count, comp) = components_in_sweep_order(&store, triangles, &rank, &link_start, &link);
+    let (count, comp) = components_in_sweep_order(&store, triangles, &rank, fill);
     drop(rank);
 
     // One component: the bucketed faces' array takes its triangles (as many: one per three
@@ -521,6 +566,12 @@ fn extract_all_consistent(
 #[inline]
 fn chain(group: &mut [u64], order: &[u32], ring: &mut [u32]) -> Option<()> {
     let d = group.len();
+    if d <= 8 {
+        return chain_small::<8>(group, order, ring);
+    }
+    if d <= 16 {
+        return chain_small::<16>(group, order, ring);
+    }
     let from = |p: u64| (p >> 32) as u32;
     let start = group
         .iter()
@@ -563,22 +614,57 @@ fn chain(group: &mut [u64], order: &[u32], ring: &mut [u32]) -> Option<()> {
     Some(())
 }
 
-/// The components of the rings in sweep positions: their number, and each vertex's, numbered
-/// in the order of each component's first face in `triangles` (as
-/// [`crate::topology::components`] numbers them).
-///
-/// A union-find that joins each vertex to its lower neighbours in sweep order, where those
-/// were met recently and their sets' roots are at hand.
-fn components_in_sweep_order(
-    store: &Store,
-    triangles: &[[u32; 3]],
-    rank: &[u32],
-    link_start: &[u32],
-    link: &[u32],
-) -> (u32, Array<u32>) {
-    let n = link_start.len() - 1;
-    let mut sets: Array<u32> = store.from_fn(n, |i| i as u32);
-    let parent: &mut [u32] = &mut sets;
+/// [`chain`] for rings of at most `W` neighbours: every pair's successor found at once, by
+/// comparisons of fixed length that compile to a few vector instructions, and then a walk
+/// over the pairs' indices. The result is the same, `None` included: a walk that passes every
+/// pair once before it is back at the start can only exist when the `from`s are distinct
+/// (two equal ones would have the same predecessor index, the lowest match), and then each
+/// pair's successor is the one the scan finds.
+#[inline]
+fn chain_small<const W: usize>(group: &[u64], order: &[u32], ring: &mut [u32]) -> Option<()> {
+    let d = group.len();
+    // Sweep positions are below u32::MAX, so the padding matches nothing.
+    let mut from = [u32::MAX; W];
+    let mut to = [u32::MAX; W];
+    for (k, &p) in group.iter().enumerate() {
+        from[k] = (p >> 32) as u32;
+        to[k] = p as u32;
+    }
+    let mut next = [0u8; W];
+    for (n, &t) in next.iter_mut().zip(&to) {
+        let mut m = 0u32;
+        for (j, &f) in from.iter().enumerate() {
+            m |= ((f == t) as u32) << j;
+        }
+        // 32 when nothing matches: not a pair's index.
+        *n = m.trailing_zeros() as u8;
+    }
+    // The first pair of smallest input id, as `min_by_key` picks it.
+    let mut start = 0;
+    let mut best = order[*from.first()? as usize];
+    for (k, &f) in from.iter().enumerate().take(d).skip(1) {
+        let o = order[f as usize];
+        if o < best {
+            (best, start) = (o, k);
+        }
+    }
+    let mut x = start;
+    for (k, slot) in ring.iter_mut().enumerate() {
+        *slot = from[x];
+        x = next[x] as usize;
+        if x >= d || (x == start) != (k + 1 == d) {
+            return None;
+        }
+    }
+    Some(())
+}
+
+/// One step of the union-find over the rings in sweep positions: joins `v` (ring `ring`) to
+/// its lower neighbours, which were met recently and whose sets' roots are at hand. Called
+/// for every vertex in increasing order; `parent` is read and written only below `v` and at
+/// `v`, which lets its array hold other data above `v` until then.
+#[inline]
+fn join_lower(parent: &mut [u32], v: usize, ring: &[u32]) {
     // Roots are the lowest vertices of their sets, so parents only point down.
     let find = |parent: &mut [u32], mut x: u32| {
         while parent[x as usize] != x {
@@ -588,20 +674,32 @@ fn components_in_sweep_order(
         }
         x
     };
-    for v in 0..n {
-        // Higher vertices have not been joined yet: v is alone until here.
-        let mut root = v as u32;
-        for &w in &link[link_start[v] as usize..link_start[v + 1] as usize] {
-            if (w as usize) < v {
-                let r = find(parent, w);
-                if r != root {
-                    let (lo, hi) = (r.min(root), r.max(root));
-                    parent[hi as usize] = lo;
-                    root = lo;
-                }
+    // Higher vertices have not been joined yet: v is alone until here.
+    parent[v] = v as u32;
+    let mut root = v as u32;
+    for &w in ring {
+        if (w as usize) < v {
+            let r = find(parent, w);
+            if r != root {
+                let (lo, hi) = (r.min(root), r.max(root));
+                parent[hi as usize] = lo;
+                root = lo;
             }
         }
     }
+}
+
+/// The components of the rings in sweep positions, from the union-find of [`join_lower`] run
+/// over every vertex: their number, and each vertex's, numbered in the order of each
+/// component's first face in `triangles` (as [`crate::topology::components`] numbers them).
+fn components_in_sweep_order(
+    store: &Store,
+    triangles: &[[u32; 3]],
+    rank: &[u32],
+    mut sets: Array<u32>,
+) -> (u32, Array<u32>) {
+    let n = sets.len();
+    let parent: &mut [u32] = &mut sets;
     // Every parent is below its vertex, so one pass up gives every vertex its root.
     let mut count = 0u32;
     for i in 0..n {
@@ -684,10 +782,51 @@ fn volume(positions: &[[f64; 3]], faces: impl Iterator<Item = [u32; 3]>) -> f64 
     faces
         .map(|t| {
             let [a, b, c] = t.map(|v| positions[v as usize]);
-            a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-                + a[2] * (b[0] * c[1] - b[1] * c[0])
+            tetra_volume(a, b, c)
         })
         .sum()
+}
+
+/// Six times the signed volume of the tetrahedron of a face and the origin.
+#[inline]
+fn tetra_volume(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+        + a[2] * (b[0] * c[1] - b[1] * c[0])
+}
+
+/// [`volume`] of [`ring_faces`], summed in the same order: the faces of each ring are where
+/// two cyclically consecutive neighbours are both above the vertex, found by bit masks
+/// rather than a branch per half-edge. (Only the sign of a zero can differ from `sum`, which
+/// starts from -0.0 in some Rust versions; the callers only ask whether it is negative.)
+fn ring_volume(positions: &[[f64; 3]], link_start: &[u32], link: &[u32]) -> f64 {
+    let mut sum = 0.0;
+    for v in 0..link_start.len().saturating_sub(1) {
+        let ring = &link[link_start[v] as usize..link_start[v + 1] as usize];
+        let d = ring.len();
+        if d > 64 {
+            for k in 0..d {
+                let (a, b) = (ring[k], ring[(k + 1) % d]);
+                if v < a as usize && v < b as usize {
+                    sum += tetra_volume(positions[v], positions[a as usize], positions[b as usize]);
+                }
+            }
+            continue;
+        }
+        let mut up = 0u64;
+        for (j, &w) in ring.iter().enumerate() {
+            up |= ((w as usize > v) as u64) << j;
+        }
+        // Bit k: neighbours k and k + 1 (cyclically) are both above v.
+        let mut faces = up & (up >> 1 | (up & 1) << (d - 1));
+        let p = positions[v];
+        while faces != 0 {
+            let k = faces.trailing_zeros() as usize;
+            faces &= faces - 1;
+            let (a, b) = (ring[k], ring[if k + 1 == d { 0 } else { k + 1 }]);
+            sum += tetra_volume(p, positions[a as usize], positions[b as usize]);
+        }
+    }
+    sum
 }
 
 /// Reverses every ring from the same first neighbour (the surface's faces all flip).
@@ -701,7 +840,7 @@ fn reverse_rings(link_start: &[u32], link: &mut [u32]) {
 /// faces of the rings as they are before any flip, the order in which `triangles` would list
 /// them at that point, so the decision is the same to the last bit.
 fn orient_outward_rings(positions: &[[f64; 3]], link_start: &[u32], link: &mut [u32]) {
-    if volume(positions, ring_faces(link_start, link)) < 0.0 {
+    if ring_volume(positions, link_start, link) < 0.0 {
         reverse_rings(link_start, link);
     }
 }
