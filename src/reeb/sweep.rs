@@ -22,7 +22,6 @@
 //! order (the pipeline's) a ring buffer of slots over the half-edges a level set spans.
 
 use super::{NodeKind, ReebArc, ReebGraph, ReebNode};
-use crate::storage::Array;
 use crate::topology::surface::Surface;
 
 const NIL: u32 = u32::MAX;
@@ -40,6 +39,9 @@ struct Item {
     lower: u32,
     /// The edge's upper vertex.
     upper: u32,
+    /// The next item of an edge with the same upper vertex (NIL at the end): the lower star
+    /// of that vertex, as a list to be found from `Sweep::entry`.
+    sibling: u32,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -101,16 +103,16 @@ pub struct Sweep<'a> {
     link_start: &'a [u32],
     items: Vec<Item>,
     free_items: Vec<u32>,
-    /// Per half-edge `v -> w` with `w` above `v`: the list item of edge `vw`, plus one (0
-    /// where none is stored, so that the array starts as zeros and needs no filling); at
-    /// index `h & slot_mask`.
-    item_of: Array<u32>,
-    /// `usize::MAX` (one slot per half-edge), or when the sweep runs in local-id order, one
-    /// less than a power of two no smaller than the half-edges between any vertex's first and
-    /// its highest neighbour's last: then a half-edge's slot is not reused before its item is
-    /// read, and `item_of` is a ring buffer that stays in cache instead of 4 bytes per
-    /// half-edge of fresh memory.
-    slot_mask: usize,
+    /// Per vertex not yet swept: the last item created of an edge up to it, plus one (0 for
+    /// none, so that the array starts as zeros), at index `v & entry_mask`; the others
+    /// follow through `Item::sibling`. A regular vertex needs only one of them: its lower
+    /// star edges are consecutive in their contour.
+    entry: Vec<u32>,
+    /// `usize::MAX` (a slot per vertex), or when the sweep runs in local-id order, one less
+    /// than a power of two above the largest difference between the ends of an edge: then
+    /// a vertex's slot is not reused before it is swept (and cleared), and `entry` is a ring
+    /// buffer that stays in cache.
+    entry_mask: usize,
     /// Whether `rank` is the identity, so that heights compare as local ids.
     identity: bool,
     contours: Vec<Contour>,
@@ -137,21 +139,16 @@ pub fn run(
 ) -> (ReebGraph, SweepStats, Option<Lifting>) {
     let (link, link_start): (&[u32], &[u32]) = (&surface.link, &surface.link_start);
     let identity = order.iter().enumerate().all(|(i, &v)| v as usize == i);
-    let slot_mask = if identity {
-        // An item is written at v -> w when v is swept and read when w is; in between, only
-        // the slots of the vertices from v to w are written.
-        let mut window = 0;
+    let entry_mask = if identity {
+        // Edges up to w are created from its lower neighbours, all within `span` below it.
+        let mut span = 0;
         for v in 0..link_start.len() - 1 {
-            let (a, b) = (link_start[v] as usize, link_start[v + 1] as usize);
-            let top = link[a..b]
-                .iter()
-                .copied()
-                .max()
-                .map_or(v, |w| (w as usize).max(v));
-            window = window.max(link_start[top + 1] as usize - a);
+            let ring = &link[link_start[v] as usize..link_start[v + 1] as usize];
+            let top = ring.iter().copied().fold(v as u32, u32::max);
+            span = span.max(top as usize - v);
         }
-        let cap = window.next_power_of_two();
-        if cap < link.len() {
+        let cap = (span + 1).next_power_of_two();
+        if cap < link_start.len() - 1 {
             cap - 1
         } else {
             usize::MAX
@@ -159,10 +156,10 @@ pub fn run(
     } else {
         usize::MAX
     };
-    let slots = if slot_mask == usize::MAX {
-        link.len()
+    let slots = if entry_mask == usize::MAX {
+        link_start.len() - 1
     } else {
-        slot_mask + 1
+        entry_mask + 1
     };
     let mut sweep = Sweep {
         rank,
@@ -170,8 +167,8 @@ pub fn run(
         link_start,
         items: Vec::new(),
         free_items: Vec::new(),
-        item_of: surface.store().zeroed(slots),
-        slot_mask,
+        entry: vec![0; slots],
+        entry_mask,
         identity,
         contours: Vec::new(),
         free_contours: Vec::new(),
@@ -215,13 +212,14 @@ impl<'a> Sweep<'a> {
         &link[start[v as usize] as usize..start[v as usize + 1] as usize]
     }
 
-    fn alloc_item(&mut self, lower: u32, upper: u32) -> u32 {
+    fn alloc_item(&mut self, lower: u32, upper: u32, sibling: u32) -> u32 {
         let item = Item {
             next: NIL,
             prev: NIL,
             contour: NIL,
             lower,
             upper,
+            sibling,
         };
         self.live += 1;
         self.stats.max_level_set = self.stats.max_level_set.max(self.live);
@@ -272,10 +270,11 @@ impl<'a> Sweep<'a> {
         for j in (0..run.len).rev() {
             let h = base + wrap(run.start + j, d);
             let w = self.link[h];
-            let it = self.alloc_item(v, w);
+            // Listed at w, which finds it when it sweeps its lower star.
+            let slot = w as usize & self.entry_mask;
+            let it = self.alloc_item(v, w, self.entry[slot].wrapping_sub(1));
+            self.entry[slot] = it + 1;
             self.items[it as usize].contour = contour;
-            // Stored at v -> w; w finds it through `lower_item` when it sweeps its lower star.
-            self.item_of[h & self.slot_mask] = it + 1;
             if last == NIL {
                 first = it;
             } else {
@@ -292,44 +291,20 @@ impl<'a> Sweep<'a> {
         self.items[b as usize].prev = a;
     }
 
-    /// The items of `v`'s lower star edges in run `run`, counter-clockwise.
+    /// The items of `v`'s lower star edges in run `run`, counter-clockwise: the run's first
+    /// edge found in `v`'s list, the others after it in its contour.
     fn lower_items(&self, v: u32, run: Run) -> Vec<u32> {
-        let base = self.link_start[v as usize] as usize;
-        let d = self.ring(v).len();
-        (0..run.len)
-            .map(|j| self.lower_item(v, base + wrap(run.start + j, d)))
-            .collect()
-    }
-
-    /// The item of the edge of half-edge `h` from `v` down to a lower neighbour `w`: stored
-    /// at the reverse half-edge `w -> v`, found by a scan of `w`'s ring. Local ids are sweep
-    /// positions, so `w` was swept recently and its ring is likely still in cache; this
-    /// costs less than a twin array (4 bytes per half-edge, read at random) would.
-    #[inline]
-    fn lower_item(&self, v: u32, h: usize) -> u32 {
-        let w = self.link[h] as usize;
-        let (a, b) = (self.link_start[w] as usize, self.link_start[w + 1] as usize);
-        let k = match self.link.get(a..a + SCAN) {
-            // A scan of fixed length, without branches: where `v` sits in the ring is
-            // random, and an early exit would be mispredicted about once per call.
-            Some(window) if b - a <= SCAN => {
-                let mut found = 0u32;
-                for (i, &x) in window.iter().enumerate() {
-                    found |= ((x == v) as u32) << i;
-                }
-                found &= (1u32 << (b - a)) - 1;
-                assert!(
-                    found != 0,
-                    "a closed manifold surface has both half-edges of each edge"
-                );
-                found.trailing_zeros() as usize
-            }
-            _ => self.link[a..b]
-                .iter()
-                .position(|&x| x == v)
-                .expect("a closed manifold surface has both half-edges of each edge"),
-        };
-        self.item_of[(a + k) & self.slot_mask].wrapping_sub(1)
+        let first = self.link[self.link_start[v as usize] as usize + run.start];
+        let mut it = self.entry[v as usize & self.entry_mask].wrapping_sub(1);
+        while self.items[it as usize].lower != first {
+            it = self.items[it as usize].sibling;
+        }
+        let mut items = Vec::with_capacity(run.len);
+        for _ in 0..run.len {
+            items.push(it);
+            it = self.items[it as usize].next;
+        }
+        items
     }
 
     /// Relabels the cycle through `start` with `contour`; returns its length.
@@ -395,6 +370,12 @@ impl<'a> Sweep<'a> {
     }
 
     fn step(&mut self, v: u32) {
+        self.sweep_vertex(v);
+        // Its lower star is gone: the slot is free for a vertex further up.
+        self.entry[v as usize & self.entry_mask] = 0;
+    }
+
+    fn sweep_vertex(&mut self, v: u32) {
         let nb = self.ring(v);
         let d = nb.len();
         let rv = if self.identity {
@@ -509,33 +490,72 @@ impl<'a> Sweep<'a> {
     }
 
     fn regular(&mut self, v: u32, low: Run, up: Run) {
-        let base = self.link_start[v as usize] as usize;
-        // Only the run's first item is looked up (a scan of the lower neighbour's ring): the
-        // others follow it in its contour, counter-clockwise as the run goes.
-        let first = self.lower_item(v, base + low.start);
+        // Any lower star edge will do: the run is the stretch of the contour around it whose
+        // edges end at v.
+        let e = self.entry[v as usize & self.entry_mask].wrapping_sub(1);
+        let mut first = e;
+        loop {
+            let p = self.items[first as usize].prev;
+            if self.items[p as usize].upper != v {
+                break;
+            }
+            first = p;
+        }
         let start = self.items[first as usize].prev;
-        let c = self.items[first as usize].contour;
+        let c = self.items[e as usize].contour;
         // The tracked edge of a lifted path may be consumed here: the path steps up to v.
         let mut advanced = NIL;
-        let mut it = first;
-        for _ in 0..low.len {
-            if let Some(l) = &mut self.lifting {
-                let a = l.tracker_of[it as usize];
-                if a != NIL {
-                    l.tracker_of[it as usize] = NIL;
-                    l.paths[a as usize].push(v);
-                    advanced = a;
+        if self.lifting.is_some() || cfg!(debug_assertions) {
+            let mut it = first;
+            for _ in 0..low.len {
+                if let Some(l) = &mut self.lifting {
+                    let a = l.tracker_of[it as usize];
+                    if a != NIL {
+                        l.tracker_of[it as usize] = NIL;
+                        l.paths[a as usize].push(v);
+                        advanced = a;
+                    }
                 }
+                it = self.items[it as usize].next;
             }
-            // A freed item keeps its links until it is taken again, below.
-            self.free_item(it);
-            it = self.items[it as usize].next;
+            self.debug_check_run(v, low, start, it);
         }
+        // The upper star edges, clockwise, take over the lower ones' items in contour order
+        // as far as those go: the items stay linked to each other and keep their contour.
+        let base = self.link_start[v as usize] as usize;
+        let d = self.ring(v).len();
+        let (mut it, mut prev, mut ufirst) = (first, start, NIL);
+        for k in 0..up.len {
+            let w = self.link[base + wrap(up.start + up.len - 1 - k, d)];
+            // Listed at w, which finds it when it sweeps its lower star.
+            let slot = w as usize & self.entry_mask;
+            let sibling = self.entry[slot].wrapping_sub(1);
+            let item = if k < low.len {
+                let reused = it;
+                it = self.items[reused as usize].next;
+                let x = &mut self.items[reused as usize];
+                (x.lower, x.upper, x.sibling) = (v, w, sibling);
+                reused
+            } else {
+                let fresh = self.alloc_item(v, w, sibling);
+                self.items[fresh as usize].contour = c;
+                self.link(prev, fresh);
+                fresh
+            };
+            self.entry[slot] = item + 1;
+            if k == 0 {
+                ufirst = item;
+            }
+            prev = item;
+        }
+        for _ in up.len..low.len {
+            let next = self.items[it as usize].next;
+            self.free_item(it);
+            it = next;
+        }
+        // Past the lower run.
         let end = it;
-        self.debug_check_run(v, low, start, end);
-        let (ufirst, ulast) = self.upper_items(v, up, c);
-        self.link(start, ufirst);
-        self.link(ulast, end);
+        self.link(prev, end);
         let size = &mut self.contours[c as usize].size;
         *size = *size + up.len as u32 - low.len as u32;
         if advanced != NIL {
