@@ -663,6 +663,10 @@ fn chain_small<const W: usize>(group: &[u64], order: &[u32], ring: &mut [u32]) -
 /// its lower neighbours, which were met recently and whose sets' roots are at hand. Called
 /// for every vertex in increasing order; `parent` is read and written only below `v` and at
 /// `v`, which lets its array hold other data above `v` until then.
+///
+/// One lower neighbour per run of them is enough: consecutive neighbours share an edge, so
+/// the lower ones of a run are joined already (by induction, the sets are the components of
+/// the vertices below `v`).
 #[inline]
 fn join_lower(parent: &mut [u32], v: usize, ring: &[u32]) {
     // Roots are the lowest vertices of their sets, so parents only point down.
@@ -677,15 +681,38 @@ fn join_lower(parent: &mut [u32], v: usize, ring: &[u32]) {
     // Higher vertices have not been joined yet: v is alone until here.
     parent[v] = v as u32;
     let mut root = v as u32;
-    for &w in ring {
-        if (w as usize) < v {
-            let r = find(parent, w);
-            if r != root {
-                let (lo, hi) = (r.min(root), r.max(root));
-                parent[hi as usize] = lo;
-                root = lo;
+    let mut join = |parent: &mut [u32], w: u32| {
+        let r = find(parent, w);
+        if r != root {
+            let (lo, hi) = (r.min(root), r.max(root));
+            parent[hi as usize] = lo;
+            root = lo;
+        }
+    };
+    let d = ring.len();
+    if d > 64 || d == 0 {
+        for &w in ring {
+            if (w as usize) < v {
+                join(parent, w);
             }
         }
+        return;
+    }
+    let mut low = 0u64;
+    for (k, &w) in ring.iter().enumerate() {
+        low |= (((w as usize) < v) as u64) << k;
+    }
+    let full = u64::MAX >> (64 - d);
+    // The first neighbour of each run (one run that goes all around: any).
+    let mut firsts = if low == full {
+        1
+    } else {
+        low & !(low << 1 | low >> (d - 1)) & full
+    };
+    while firsts != 0 {
+        let k = firsts.trailing_zeros() as usize;
+        firsts &= firsts - 1;
+        join(parent, ring[k]);
     }
 }
 
@@ -803,6 +830,9 @@ fn ring_volume(positions: &[[f64; 3]], link_start: &[u32], link: &[u32]) -> f64 
     for v in 0..link_start.len().saturating_sub(1) {
         let ring = &link[link_start[v] as usize..link_start[v + 1] as usize];
         let d = ring.len();
+        if d == 0 {
+            continue;
+        }
         if d > 64 {
             for k in 0..d {
                 let (a, b) = (ring[k], ring[(k + 1) % d]);
@@ -813,8 +843,21 @@ fn ring_volume(positions: &[[f64; 3]], link_start: &[u32], link: &[u32]) -> f64 
             continue;
         }
         let mut up = 0u64;
-        for (j, &w) in ring.iter().enumerate() {
-            up |= ((w as usize > v) as u64) << j;
+        match link.get(link_start[v] as usize..link_start[v] as usize + 16) {
+            // A scan of fixed length (a few vector compares); past the ring the slots are
+            // other vertices', masked off below.
+            Some(window) if d <= 16 => {
+                let mut m = 0u32;
+                for (j, &w) in window.iter().enumerate() {
+                    m |= ((w as usize > v) as u32) << j;
+                }
+                up = m as u64 & (u64::MAX >> (64 - d));
+            }
+            _ => {
+                for (j, &w) in ring.iter().enumerate() {
+                    up |= ((w as usize > v) as u64) << j;
+                }
+            }
         }
         // Bit k: neighbours k and k + 1 (cyclically) are both above v.
         let mut faces = up & (up >> 1 | (up & 1) << (d - 1));
