@@ -809,67 +809,10 @@ fn volume(positions: &[[f64; 3]], faces: impl Iterator<Item = [u32; 3]>) -> f64 
     faces
         .map(|t| {
             let [a, b, c] = t.map(|v| positions[v as usize]);
-            tetra_volume(a, b, c)
+            a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                + a[2] * (b[0] * c[1] - b[1] * c[0])
         })
         .sum()
-}
-
-/// Six times the signed volume of the tetrahedron of a face and the origin.
-#[inline]
-fn tetra_volume(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
-    a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-        + a[2] * (b[0] * c[1] - b[1] * c[0])
-}
-
-/// [`volume`] of [`ring_faces`], summed in the same order: the faces of each ring are where
-/// two cyclically consecutive neighbours are both above the vertex, found by bit masks
-/// rather than a branch per half-edge. (Only the sign of a zero can differ from `sum`, which
-/// starts from -0.0 in some Rust versions; the callers only ask whether it is negative.)
-fn ring_volume(positions: &[[f64; 3]], link_start: &[u32], link: &[u32]) -> f64 {
-    let mut sum = 0.0;
-    for v in 0..link_start.len().saturating_sub(1) {
-        let ring = &link[link_start[v] as usize..link_start[v + 1] as usize];
-        let d = ring.len();
-        if d == 0 {
-            continue;
-        }
-        if d > 64 {
-            for k in 0..d {
-                let (a, b) = (ring[k], ring[(k + 1) % d]);
-                if v < a as usize && v < b as usize {
-                    sum += tetra_volume(positions[v], positions[a as usize], positions[b as usize]);
-                }
-            }
-            continue;
-        }
-        let mut up = 0u64;
-        match link.get(link_start[v] as usize..link_start[v] as usize + 16) {
-            // A scan of fixed length (a few vector compares); past the ring the slots are
-            // other vertices', masked off below.
-            Some(window) if d <= 16 => {
-                let mut m = 0u32;
-                for (j, &w) in window.iter().enumerate() {
-                    m |= ((w as usize > v) as u32) << j;
-                }
-                up = m as u64 & (u64::MAX >> (64 - d));
-            }
-            _ => {
-                for (j, &w) in ring.iter().enumerate() {
-                    up |= ((w as usize > v) as u64) << j;
-                }
-            }
-        }
-        // Bit k: neighbours k and k + 1 (cyclically) are both above v.
-        let mut faces = up & (up >> 1 | (up & 1) << (d - 1));
-        let p = positions[v];
-        while faces != 0 {
-            let k = faces.trailing_zeros() as usize;
-            faces &= faces - 1;
-            let (a, b) = (ring[k], ring[if k + 1 == d { 0 } else { k + 1 }]);
-            sum += tetra_volume(p, positions[a as usize], positions[b as usize]);
-        }
-    }
-    sum
 }
 
 /// Reverses every ring from the same first neighbour (the surface's faces all flip).
@@ -883,7 +826,7 @@ fn reverse_rings(link_start: &[u32], link: &mut [u32]) {
 /// faces of the rings as they are before any flip, the order in which `triangles` would list
 /// them at that point, so the decision is the same to the last bit.
 fn orient_outward_rings(positions: &[[f64; 3]], link_start: &[u32], link: &mut [u32]) {
-    if ring_volume(positions, link_start, link) < 0.0 {
+    if volume(positions, ring_faces(link_start, link)) < 0.0 {
         reverse_rings(link_start, link);
     }
 }
