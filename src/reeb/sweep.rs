@@ -18,8 +18,11 @@
 //! halves are walked in step until the smaller closes, and only it is relabelled).
 //!
 //! Only the level set is held: memory follows the largest level set (a few times sqrt(n)
-//! edges on real meshes), plus the edge-to-list map: a slot per half-edge, or in local-id
-//! order (the pipeline's) a ring buffer of slots over the half-edges a level set spans.
+//! edges on real meshes), plus where each vertex finds the edges up to it: a slot per vertex,
+//! or in local-id order (the pipeline's) a ring buffer of slots over the vertices an edge
+//! spans. Each edge's item is listed at its upper vertex; a regular vertex takes one item of
+//! its lower star from its slot, the rest around it in the contour, and hands the items over
+//! to its upper star in place.
 
 use super::{NodeKind, ReebArc, ReebGraph, ReebNode};
 use crate::topology::surface::Surface;
@@ -129,8 +132,8 @@ pub struct Sweep<'a> {
 /// # Complexity
 /// O(n) list updates for regular vertices; a merge or split costs the size of the smaller
 /// contour involved, a multiple saddle the size of the contours it touches. Memory: the
-/// level set, plus 4 bytes per half-edge (in local-id order, per half-edge of the widest
-/// span from a vertex to its highest neighbour).
+/// level set (24 bytes an edge), plus 4 bytes per vertex (in local-id order, per vertex of
+/// the widest span from a vertex to its highest neighbour).
 pub fn run(
     surface: &Surface,
     order: &[u32],

@@ -287,11 +287,11 @@ impl Surface {
 ///
 /// Everything is built in sweep positions straight away, so that the large arrays are written
 /// front to back or within a window that moves up with the sweep: one sweep order for all
-/// vertices (a radix sort of (height, id)), whose restriction to a component is that
-/// component's order; the faces bucketed by the block of their lowest vertex; the
-/// rotation-system pairs of each bucket, whose vertices all lie within a level set's width of
-/// the block; the rings, chained vertex by vertex; the components, by a union-find over the
-/// rings in sweep order. Scattering into sweep order from the input order instead costs a
+/// vertices (a bucket sort of (height, id) records by height, then a sort of each bucket in
+/// cache), whose restriction to a component is that component's order; the faces bucketed by
+/// the block of their lowest vertex; the rotation-system pairs of each bucket, whose vertices
+/// all lie within a level set's width of the block; the rings, chained vertex by vertex; the
+/// components, by a union-find over the rings in sweep order as they are chained. Scattering into sweep order from the input order instead costs a
 /// cache miss per half-edge on a 20M-triangle mesh, and a union-find in input order one per
 /// face.
 fn extract_all_consistent(
