@@ -74,21 +74,24 @@ impl Positions {
     /// The positions `len` of them, `at(i)` each, narrowed to single precision when every
     /// coordinate allows it exactly; arrays from `store`.
     pub fn gather(store: &Store, len: usize, at: impl Fn(usize) -> [f64; 3]) -> Positions {
-        let mut single: Array<[f32; 3]> = store.zeroed(len);
         // Written optimistically: single precision is the common case, and the array is half
-        // the size of the double one; the first inexact coordinate starts the double array.
-        for (i, out) in single.iter_mut().enumerate() {
+        // the size of the double one. One pass without an exit (which the measured loop ran
+        // 0.2 s slower with on 11M vertices); an inexact coordinate makes the double array.
+        let mut differ = 0u64;
+        let single: Array<[f32; 3]> = store.from_fn(len, |i| {
             let p = at(i);
             let s = p.map(|x| x as f32);
-            if s.iter()
-                .zip(&p)
-                .any(|(&s, &x)| f64::from(s).to_bits() != x.to_bits())
-            {
-                return Positions::Double(store.from_fn(len, at));
+            for k in 0..3 {
+                differ |= f64::from(s[k]).to_bits() ^ p[k].to_bits();
             }
-            *out = s;
+            s
+        });
+        if differ == 0 {
+            Positions::Single(single)
+        } else {
+            drop(single);
+            Positions::Double(store.from_fn(len, at))
         }
-        Positions::Single(single)
     }
 
     /// `positions` narrowed to single precision when every coordinate allows it exactly

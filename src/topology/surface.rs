@@ -70,6 +70,7 @@ fn height_key(h: f64) -> u64 {
 }
 
 /// The height whose [`height_key`] is `k`.
+#[cfg(test)]
 fn key_height(k: u64) -> f64 {
     f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
 }
@@ -310,11 +311,11 @@ impl Surface {
 ///
 /// Everything is built in sweep positions straight away, so that the large arrays are written
 /// front to back or within a window that moves up with the sweep: one sweep order for all
-/// vertices (a radix sort of (height, id)), whose restriction to a component is that
-/// component's order; the faces bucketed by the block of their lowest vertex; the
-/// rotation-system pairs of each bucket, whose vertices all lie within a level set's width of
-/// the block; the rings, chained vertex by vertex; the components, by a union-find over the
-/// rings in sweep order. Scattering into sweep order from the input order instead costs a
+/// vertices (a bucket sort of (height, id) records by height, then a sort of each bucket in
+/// cache), whose restriction to a component is that component's order; the faces bucketed by
+/// the block of their lowest vertex; the rotation-system pairs of each bucket, whose vertices
+/// all lie within a level set's width of the block; the rings, chained vertex by vertex; the
+/// components, by a union-find over the rings in sweep order as they are chained. Scattering into sweep order from the input order instead costs a
 /// cache miss per half-edge on a 20M-triangle mesh, and a union-find in input order one per
 /// face.
 fn extract_all_consistent(
@@ -339,6 +340,68 @@ fn extract_consistent_in(
     direction: [f64; 3],
     with_triangles: bool,
 ) -> Option<Vec<Surface>> {
+    match points {
+        Points::Single(p) => {
+            extract_consistent_with(p, triangles, store, direction, with_triangles)
+        }
+        Points::Double(p) => {
+            extract_consistent_with(p, triangles, store, direction, with_triangles)
+        }
+    }
+}
+
+/// Positions as the extraction reads them: one instance of it per precision, so that its
+/// passes over all the vertices carry no test of the precision (measured: 0.15 s of 3.1 on
+/// 21.87M triangles, through [`Points`]).
+trait Coords: Copy {
+    fn len(&self) -> usize;
+    fn at(&self, i: usize) -> [f64; 3];
+    fn each(&self) -> impl Iterator<Item = [f64; 3]> + '_;
+    /// The positions of `order`, in that order.
+    fn gather(&self, store: &Store, order: &[u32]) -> Positions;
+}
+
+impl Coords for &[[f64; 3]] {
+    fn len(&self) -> usize {
+        <[_]>::len(self)
+    }
+    #[inline]
+    fn at(&self, i: usize) -> [f64; 3] {
+        self[i]
+    }
+    fn each(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
+        self.iter().copied()
+    }
+    fn gather(&self, store: &Store, order: &[u32]) -> Positions {
+        // Gathered rather than scattered: random reads overlap, random writes to fresh
+        // memory do not.
+        Positions::gather(store, order.len(), |i| self[order[i] as usize])
+    }
+}
+
+impl Coords for &[[f32; 3]] {
+    fn len(&self) -> usize {
+        <[_]>::len(self)
+    }
+    #[inline]
+    fn at(&self, i: usize) -> [f64; 3] {
+        self[i].map(f64::from)
+    }
+    fn each(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
+        self.iter().map(|p| p.map(f64::from))
+    }
+    fn gather(&self, store: &Store, order: &[u32]) -> Positions {
+        Positions::Single(store.from_fn(order.len(), |i| self[order[i] as usize]))
+    }
+}
+
+fn extract_consistent_with(
+    points: impl Coords,
+    triangles: &[[u32; 3]],
+    store: &Store,
+    direction: [f64; 3],
+    with_triangles: bool,
+) -> Option<Vec<Surface>> {
     let store = store.clone();
     let nv = points.len();
     let proper = |t: &[u32; 3]| t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
@@ -355,47 +418,88 @@ fn extract_consistent_in(
     }
     let d = direction;
     let height = |p: [f64; 3]| p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
-    // Sized first: grown by doubling, the array would be copied and faulted in twice over.
-    let mut keys: Array<[u64; 2]> = store.zeroed(degree.iter().filter(|&&d| d > 0).count());
-    for (k, v) in keys.iter_mut().zip((0..nv).filter(|&v| degree[v] > 0)) {
-        // The degree rides along in the low half (ids are unique, so it never decides the
-        // order), which spares a random read of `degree` per vertex in sweep order.
-        *k = [
-            height_key(height(points.get(v))),
-            (v as u64) << 32 | degree[v] as u64,
-        ];
-    }
-    // Sorted as pairs, so that ties of height break by id.
-    let keys = if keys.len() as u64 * 16 <= store.run_bytes() {
-        let (lo, hi) = keys
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| {
-                let h = key_height(k[0]);
-                (lo.min(h), hi.max(h))
-            });
-        let finite = keys.iter().all(|k| key_height(k[0]).is_finite());
-        if finite && hi > lo && (hi - lo).is_finite() {
-            // Linear in the height: the float bits crowd most heights into a few exponents.
-            let scale = (1u64 << 52) as f64 / (hi - lo);
-            sort::sort_pairs_spread(keys, |k| ((key_height(k) - lo) * scale) as u64)
-        } else {
-            sort::sort_pairs(keys)
+    let (mut n, mut lo, mut hi, mut finite) = (0usize, f64::INFINITY, f64::NEG_INFINITY, true);
+    for (p, &g) in points.each().zip(degree.iter()) {
+        if g > 0 {
+            let h = height(p);
+            n += 1;
+            (lo, hi) = (lo.min(h), hi.max(h));
+            finite &= h.is_finite();
         }
-    } else {
-        sort::sort_records(keys, store.run_bytes())
-    };
-    let n = keys.len();
-    let order: Array<u32> = store.from_fn(n, |i| (keys[i][1] >> 32) as u32);
+    }
+    let mut order: Array<u32> = store.zeroed(n);
     let mut rank: Array<u32> = store.filled(nv, u32::MAX);
     let mut link_start: Array<u32> = store.zeroed(n + 1);
     {
-        let (rank, start): (&mut [u32], &mut [u32]) = (&mut rank, &mut link_start);
-        for (i, k) in keys.iter().enumerate() {
-            rank[(k[1] >> 32) as usize] = i as u32;
-            start[i + 1] = start[i] + k[1] as u32;
+        let (order, rank, start): (&mut [u32], &mut [u32], &mut [u32]) =
+            (&mut order, &mut rank, &mut link_start);
+        // The degree rides along in the low half of each record (ids are unique, so it never
+        // decides the order), which spares a random read of `degree` per vertex in sweep
+        // order.
+        let record = |v: usize, h: f64| [height_key(h), (v as u64) << 32 | degree[v] as u64];
+        let mut i = 0;
+        let mut emit = |sorted: &[[u64; 2]]| {
+            for k in sorted {
+                order[i] = (k[1] >> 32) as u32;
+                rank[(k[1] >> 32) as usize] = i as u32;
+                start[i + 1] = start[i] + k[1] as u32;
+                i += 1;
+            }
+        };
+        if n as u64 * 16 <= store.run_bytes() && finite && hi > lo && (hi - lo).is_finite() {
+            // Bucketed linearly in the height (the float bits crowd most heights into a few
+            // exponents), a few thousand records a bucket, straight from the positions; each
+            // bucket is then sorted, and read out, while it is in cache.
+            let buckets = (n >> 11).next_power_of_two().clamp(1, 1 << 12);
+            let scale = buckets as f64 / (hi - lo);
+            let bucket = |h: f64| (((h - lo) * scale) as usize).min(buckets - 1);
+            let mut bounds = vec![0usize; buckets + 1];
+            for (p, &g) in points.each().zip(degree.iter()) {
+                if g > 0 {
+                    bounds[bucket(height(p)) + 1] += 1;
+                }
+            }
+            for b in 0..buckets {
+                bounds[b + 1] += bounds[b];
+            }
+            let mut next = bounds.clone();
+            let mut keys: Array<[u64; 2]> = store.zeroed(n);
+            for (v, (p, &g)) in points.each().zip(degree.iter()).enumerate() {
+                if g > 0 {
+                    let h = height(p);
+                    let at = &mut next[bucket(h)];
+                    keys[*at] = record(v, h);
+                    *at += 1;
+                }
+            }
+            let largest = bounds.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
+            // Skewed heights leave a large bucket, whose scratch space is an array.
+            let mut scratch: Array<[u64; 2]> = if largest <= 1 << 16 {
+                store.from_vec(vec![[0u64; 2]; largest])
+            } else {
+                store.zeroed(largest)
+            };
+            for w in bounds.windows(2) {
+                let run = &mut keys[w[0]..w[1]];
+                sort::sort_pairs_in(run, &mut scratch[..w[1] - w[0]]);
+                emit(run);
+            }
+        } else {
+            // Sized first: grown by doubling, the array would be copied and faulted in twice
+            // over.
+            let mut keys: Array<[u64; 2]> = store.zeroed(n);
+            for (k, v) in keys.iter_mut().zip((0..nv).filter(|&v| degree[v] > 0)) {
+                *k = record(v, height(points.at(v)));
+            }
+            // Sorted as pairs, so that ties of height break by id.
+            let keys = if n as u64 * 16 <= store.run_bytes() {
+                sort::sort_pairs(keys)
+            } else {
+                sort::sort_records(keys, store.run_bytes())
+            };
+            emit(&keys);
         }
     }
-    drop(keys);
 
     // Faces in sweep positions, bucketed by the block of their lowest vertex.
     const BLOCK: u32 = 14;
@@ -454,12 +558,12 @@ fn extract_consistent_in(
     };
     let mut pairs: Array<u64> = store.zeroed(cap);
     let mut link: Array<u32> = store.zeroed(half_edges);
+    // The degrees are spent: their array holds the fill positions.
+    let mut fill = degree;
+    fill.truncate(n);
+    fill.copy_from_slice(&start[..n]);
     {
         let pairs: &mut [u64] = &mut pairs;
-        // The degrees are spent: their array holds the fill positions.
-        let mut fill = degree;
-        fill.truncate(n);
-        fill.copy_from_slice(&start[..n]);
         let fill: &mut [u32] = &mut fill;
         let (ring_out, order): (&mut [u32], &[u32]) = (&mut link, &order);
         let mut wrapped: Vec<u64> = Vec::new();
@@ -483,7 +587,10 @@ fn extract_consistent_in(
                     wrapped.extend_from_slice(&pairs[..range.len() - (cap - lo)]);
                     &mut wrapped[..]
                 };
-                chain(group, order, &mut ring_out[range])?;
+                chain(group, order, &mut ring_out[range.clone()])?;
+                // Its pairs are all in, so v's fill position is spent: the slot holds its
+                // parent in the union-find of the components from now on.
+                join_lower(fill, v, &ring_out[range]);
             }
         }
     }
@@ -491,10 +598,8 @@ fn extract_consistent_in(
     // Without a triangle list to take their place, the bucketed faces are spent (12 bytes a
     // face less at the extraction's peak, which is the run's on large meshes).
     let mut faces = Some(faces).filter(|_| with_triangles);
-    // Gathered rather than scattered: random reads overlap, random writes to fresh memory
-    // do not.
-    let positions = Positions::gather(&store, n, |i| points.get(order[i] as usize));
-    let (count, comp) = components_in_sweep_order(&store, triangles, &rank, &link_start, &link);
+    let positions = points.gather(&store, &order);
+    let (count, comp) = components_in_sweep_order(&store, triangles, &rank, fill);
     drop(rank);
 
     // One component: the bucketed faces' array takes its triangles (as many: one per three
@@ -554,9 +659,15 @@ fn extract_consistent_in(
 /// has it: the faces and the sweep's first items then come out as they always have. `None`
 /// when the pairs are not one cycle in which each neighbour comes once (a boundary, a
 /// non-manifold edge or vertex, or faces oriented against each other).
-#[inline]
+#[inline(always)]
 fn chain(group: &mut [u64], order: &[u32], ring: &mut [u32]) -> Option<()> {
     let d = group.len();
+    if d <= 8 {
+        return chain_small::<8>(group, order, ring);
+    }
+    if d <= 16 {
+        return chain_small::<16>(group, order, ring);
+    }
     let from = |p: u64| (p >> 32) as u32;
     let start = group
         .iter()
@@ -599,22 +710,61 @@ fn chain(group: &mut [u64], order: &[u32], ring: &mut [u32]) -> Option<()> {
     Some(())
 }
 
-/// The components of the rings in sweep positions: their number, and each vertex's, numbered
-/// in the order of each component's first face in `triangles` (as
-/// [`crate::topology::components`] numbers them).
+/// [`chain`] for rings of at most `W` neighbours: every pair's successor found at once, by
+/// comparisons of fixed length that compile to a few vector instructions, and then a walk
+/// over the pairs' indices. The result is the same, `None` included: a walk that passes every
+/// pair once before it is back at the start can only exist when the `from`s are distinct
+/// (two equal ones would have the same predecessor index, the lowest match), and then each
+/// pair's successor is the one the scan finds.
+#[inline(always)]
+fn chain_small<const W: usize>(group: &[u64], order: &[u32], ring: &mut [u32]) -> Option<()> {
+    let d = group.len();
+    // Sweep positions are below u32::MAX, so the padding matches nothing.
+    let mut from = [u32::MAX; W];
+    let mut to = [u32::MAX; W];
+    for (k, &p) in group.iter().enumerate() {
+        from[k] = (p >> 32) as u32;
+        to[k] = p as u32;
+    }
+    let mut next = [0u8; W];
+    for (n, &t) in next.iter_mut().zip(&to) {
+        let mut m = 0u32;
+        for (j, &f) in from.iter().enumerate() {
+            m |= ((f == t) as u32) << j;
+        }
+        // 32 when nothing matches: not a pair's index.
+        *n = m.trailing_zeros() as u8;
+    }
+    // The first pair of smallest input id, as `min_by_key` picks it.
+    let mut start = 0;
+    let mut best = order[*from.first()? as usize];
+    for (k, &f) in from.iter().enumerate().take(d).skip(1) {
+        let o = order[f as usize];
+        if o < best {
+            (best, start) = (o, k);
+        }
+    }
+    let mut x = start;
+    for (k, slot) in ring.iter_mut().enumerate() {
+        *slot = from[x];
+        x = next[x] as usize;
+        if x >= d || (x == start) != (k + 1 == d) {
+            return None;
+        }
+    }
+    Some(())
+}
+
+/// One step of the union-find over the rings in sweep positions: joins `v` (ring `ring`) to
+/// its lower neighbours, which were met recently and whose sets' roots are at hand. Called
+/// for every vertex in increasing order; `parent` is read and written only below `v` and at
+/// `v`, which lets its array hold other data above `v` until then.
 ///
-/// A union-find that joins each vertex to its lower neighbours in sweep order, where those
-/// were met recently and their sets' roots are at hand.
-fn components_in_sweep_order(
-    store: &Store,
-    triangles: &[[u32; 3]],
-    rank: &[u32],
-    link_start: &[u32],
-    link: &[u32],
-) -> (u32, Array<u32>) {
-    let n = link_start.len() - 1;
-    let mut sets: Array<u32> = store.from_fn(n, |i| i as u32);
-    let parent: &mut [u32] = &mut sets;
+/// One lower neighbour per run of them is enough: consecutive neighbours share an edge, so
+/// the lower ones of a run are joined already (by induction, the sets are the components of
+/// the vertices below `v`).
+#[inline(always)]
+fn join_lower(parent: &mut [u32], v: usize, ring: &[u32]) {
     // Roots are the lowest vertices of their sets, so parents only point down.
     let find = |parent: &mut [u32], mut x: u32| {
         while parent[x as usize] != x {
@@ -624,20 +774,55 @@ fn components_in_sweep_order(
         }
         x
     };
-    for v in 0..n {
-        // Higher vertices have not been joined yet: v is alone until here.
-        let mut root = v as u32;
-        for &w in &link[link_start[v] as usize..link_start[v + 1] as usize] {
+    // Higher vertices have not been joined yet: v is alone until here.
+    parent[v] = v as u32;
+    let mut root = v as u32;
+    let mut join = |parent: &mut [u32], w: u32| {
+        let r = find(parent, w);
+        if r != root {
+            let (lo, hi) = (r.min(root), r.max(root));
+            parent[hi as usize] = lo;
+            root = lo;
+        }
+    };
+    let d = ring.len();
+    if d > 64 || d == 0 {
+        for &w in ring {
             if (w as usize) < v {
-                let r = find(parent, w);
-                if r != root {
-                    let (lo, hi) = (r.min(root), r.max(root));
-                    parent[hi as usize] = lo;
-                    root = lo;
-                }
+                join(parent, w);
             }
         }
+        return;
     }
+    let mut low = 0u64;
+    for (k, &w) in ring.iter().enumerate() {
+        low |= (((w as usize) < v) as u64) << k;
+    }
+    let full = u64::MAX >> (64 - d);
+    // The first neighbour of each run (one run that goes all around: any).
+    let mut firsts = if low == full {
+        1
+    } else {
+        low & !(low << 1 | low >> (d - 1)) & full
+    };
+    while firsts != 0 {
+        let k = firsts.trailing_zeros() as usize;
+        firsts &= firsts - 1;
+        join(parent, ring[k]);
+    }
+}
+
+/// The components of the rings in sweep positions, from the union-find of [`join_lower`] run
+/// over every vertex: their number, and each vertex's, numbered in the order of each
+/// component's first face in `triangles` (as [`crate::topology::components`] numbers them).
+fn components_in_sweep_order(
+    store: &Store,
+    triangles: &[[u32; 3]],
+    rank: &[u32],
+    mut sets: Array<u32>,
+) -> (u32, Array<u32>) {
+    let n = sets.len();
+    let parent: &mut [u32] = &mut sets;
     // Every parent is below its vertex, so one pass up gives every vertex its root.
     let mut count = 0u32;
     for i in 0..n {
@@ -742,9 +927,17 @@ fn split_components(
 
 /// The signed volume enclosed by the faces, six times over.
 fn volume(positions: Points, faces: impl Iterator<Item = [u32; 3]>) -> f64 {
+    match positions {
+        Points::Single(p) => volume_of(p, faces),
+        Points::Double(p) => volume_of(p, faces),
+    }
+}
+
+/// [`volume`] for one precision (a pass over all the faces: no test of it per vertex).
+fn volume_of(positions: impl Coords, faces: impl Iterator<Item = [u32; 3]>) -> f64 {
     faces
         .map(|t| {
-            let [a, b, c] = t.map(|v| positions.get(v as usize));
+            let [a, b, c] = t.map(|v| positions.at(v as usize));
             a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
                 + a[2] * (b[0] * c[1] - b[1] * c[0])
         })
