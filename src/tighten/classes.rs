@@ -245,7 +245,14 @@ impl Classes {
         let mut marks: Vec<(u32, u32)> = Vec::new();
         let mut on_path = vec![0u64; nf.div_ceil(64)];
         let marked = |m: &[u64], f: u32| m[f as usize / 64] >> (f % 64) & 1 == 1;
-        let flip = |m: &mut [u64], f: u32| m[f as usize / 64] ^= 1 << (f % 64);
+        // Marks (or, done again, unmarks) the path from `f` to its root.
+        let flip_to_root = |m: &mut [u64], mut f: u32| loop {
+            m[f as usize / 64] ^= 1 << (f % 64);
+            if parent[f as usize] == f {
+                break;
+            }
+            f = parent[f as usize];
+        };
         for (k, &(h, v)) in leftover.iter().enumerate() {
             let k = k as u32;
             marks.push((h, k));
@@ -255,14 +262,7 @@ impl Classes {
             let (f1, f2) = (corners.rank(c1), corners.rank(c2));
             // Mark f1's path to its root, walk f2's up to the first marked face (where they
             // meet), then f1's up to it; unmark.
-            let mut f = f1;
-            loop {
-                flip(&mut on_path, f);
-                if parent[f as usize] == f {
-                    break;
-                }
-                f = parent[f as usize];
-            }
+            flip_to_root(&mut on_path, f1);
             let mut meet = f2;
             while !marked(&on_path, meet) {
                 assert!(
@@ -277,14 +277,7 @@ impl Classes {
                 marks.push((up[f as usize], k));
                 f = parent[f as usize];
             }
-            let mut f = f1;
-            loop {
-                flip(&mut on_path, f);
-                if parent[f as usize] == f {
-                    break;
-                }
-                f = parent[f as usize];
-            }
+            flip_to_root(&mut on_path, f1);
         }
         drop(on_path);
         drop(parent);
