@@ -102,8 +102,9 @@ impl Positions {
                 .all(|&x| f64::from(x as f32).to_bits() == x.to_bits())
         });
         if exact {
+            // Checked above: the conversion is exact, no second test.
             let store = positions.store().clone();
-            Positions::gather(&store, positions.len(), |i| positions[i])
+            Positions::Single(store.from_fn(positions.len(), |i| positions[i].map(|x| x as f32)))
         } else {
             Positions::Double(positions)
         }
