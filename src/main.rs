@@ -99,6 +99,24 @@ fn return_freed_memory() {
 #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
 fn return_freed_memory() {}
 
+/// Returns the free pages that glibc's arenas still hold to the kernel; called as each phase
+/// of `hantun loops` begins. The blocks below the map threshold that one phase frees (the
+/// worker threads' buffers of the linking step's strips and of the trees) stay resident in
+/// their arenas, and the next phase allocates in others: measured on the 1M-triangle
+/// lattice, the annotation phase then peaked at 53 MiB resident instead of 42 MiB, and
+/// tightening at 53 MiB instead of 47 MiB. A trim costs well under a millisecond here.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+pub(crate) fn trim_freed_memory() {
+    // SAFETY: malloc_trim only releases free memory of glibc's arenas (taking each arena's
+    // lock), which is safe to call from any thread at any time.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+pub(crate) fn trim_freed_memory() {}
+
 fn main() -> ExitCode {
     return_freed_memory();
     let args = match Args::try_parse() {
