@@ -50,9 +50,11 @@ const DEPTH_TOLERANCE: f64 = 1e-12;
 const ACCUMULATOR_BUDGET: usize = 256 << 20;
 
 /// The grid records held at once: a strip of columns is cut at about this many (with their
-/// segments, about 8 MiB). Half as many saves 3 MiB on the 1M-triangle genus-176 lattice and
-/// costs 15-20% of the linking time (each strip makes its chunks' points again).
-const STRIP_RECORDS: u64 = 1 << 18;
+/// segments, about 4 MiB on the 1M-triangle genus-176 lattice: 12 bytes a record, 56 a
+/// segment, about 3.5 records a segment). Measured there against `1 << 18`: 3 MiB less at
+/// the linking step's peak for 1-10% more of its time (each strip makes its chunks' points
+/// again); `1 << 17` cost 15-20%.
+const STRIP_RECORDS: u64 = 3 << 16;
 
 /// Counts of the work done by one call, for reports and benchmarks.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -75,11 +77,13 @@ pub struct GridStats {
 pub(super) struct Sums {
     /// Number of plus curves.
     pub cols: usize,
-    /// Signed crossings where minus curve `i` passes over plus curve `j`.
-    pub over: Vec<i64>,
+    /// Signed crossings where minus curve `i` passes over plus curve `j` (`i32`: these
+    /// tables are held while the grid is counted, 0.5 MB each at genus 176; a sum beyond
+    /// `i32` is an error).
+    pub over: Vec<i32>,
     /// Signed crossings where plus curve `j` passes over minus curve `i`, with the sign
     /// taken from the upper curve, so that `over == under` for any correct count.
-    pub under: Vec<i64>,
+    pub under: Vec<i32>,
     /// Pairs with a crossing that could not be decided reliably.
     pub ambiguous: Vec<bool>,
     /// Work counts.
@@ -93,6 +97,9 @@ struct Pt {
     y: i64,
     z: f64,
 }
+
+/// The tag of the plus family's segments in grid records (segment ids stay below it).
+const PLUS: u32 = 1 << 31;
 
 /// Input points per chunk of a curve: strips read only the chunks that reach them.
 const CHUNK: usize = 64;
@@ -183,6 +190,8 @@ impl<'a> Family<'a> {
                 "linking: more than 2^31 pushed points in one family".into(),
             ));
         }
+        // Reserved exactly: grown by doubling, the list would hold up to twice its chunks.
+        f.chunks.reserve_exact(laid.iter().map(|l| l.2.len()).sum());
         for (_, segments, chunks) in laid {
             f.segments += segments;
             f.chunks.extend(chunks);
@@ -452,28 +461,28 @@ fn crossing_sums_in_strips(
         s.stats.segments = nseg;
         return Ok(s);
     }
-    const PLUS: u32 = 1 << 31;
     // The cells of a segment whose column is in `cols`, column by column.
     let cells_in = |a: Pt, b: Pt, cols: (u32, u32)| {
         let (x0, x1) = ((a.x.min(b.x) / side) as u32, (a.x.max(b.x) / side) as u32);
         let (y0, y1) = ((a.y.min(b.y) / side) as u32, (a.y.max(b.y) / side) as u32);
         (x0.max(cols.0)..=x1.min(cols.1)).flat_map(move |cx| (y0..=y1).map(move |cy| (cx, cy)))
     };
-    let chunks: Vec<(&Family, &Chunk, u32)> = [(&fm, 0), (&fp, PLUS)]
-        .into_iter()
-        .flat_map(|(f, tag)| f.chunks.iter().map(move |ch| (f, ch, tag)))
-        .collect();
+    let chunks = Both {
+        minus: &fm,
+        plus: &fp,
+    };
     // The grid is processed in strips of columns, each with at most about STRIP_RECORDS
     // records: a crossing is counted in one cell, so strips add up to the whole grid, and
     // the records (12 bytes each, about six per pushed point) are held one strip at a time.
     // Strips are unions of column buckets, at most 4096 of them, sized from a histogram.
     let last_col = (fm.max_x().max(fp.max_x()) / side) as u32;
     let shift = (32 - last_col.leading_zeros()).saturating_sub(12);
-    let histogram: Vec<u64> = chunks
-        .par_iter()
+    let histogram: Vec<u64> = (0..chunks.len())
+        .into_par_iter()
+        .map(|i| chunks.get(i))
         .fold(
             || vec![0u64; (last_col >> shift) as usize + 1],
-            |mut h, &(f, ch, _)| {
+            |mut h, (f, ch, _)| {
                 f.each_segment(ch, |a, b| {
                     for (cx, _) in cells_in(a, b, (0, u32::MAX)) {
                         h[(cx >> shift) as usize] += 1;
@@ -508,18 +517,42 @@ fn crossing_sums_in_strips(
     out.stats.strips = strips.len() as u64;
     for &cols_range in &strips {
         strip_sums(
-            &chunks, side, cols_range, &cells_in, cols, tolerance, &mut out,
+            chunks, side, cols_range, &cells_in, cols, tolerance, &mut out,
         )?;
     }
     out.stats.segments = nseg;
     Ok(out)
 }
 
+/// The chunks of both families as one sequence, the minus family's first, each with its
+/// family and its tag ([`PLUS`] for the plus family), without a list of them (24 bytes a
+/// chunk).
+#[derive(Clone, Copy)]
+struct Both<'f, 'a> {
+    minus: &'f Family<'a>,
+    plus: &'f Family<'a>,
+}
+
+impl<'f, 'a> Both<'f, 'a> {
+    fn len(&self) -> usize {
+        self.minus.chunks.len() + self.plus.chunks.len()
+    }
+
+    fn get(&self, i: usize) -> (&'f Family<'a>, &'f Chunk, u32) {
+        let n = self.minus.chunks.len();
+        if i < n {
+            (self.minus, &self.minus.chunks[i], 0)
+        } else {
+            (self.plus, &self.plus.chunks[i - n], PLUS)
+        }
+    }
+}
+
 /// The records of the strip of columns `strip` (both ends included), and the crossings
 /// its cells own, added to `out`.
 #[allow(clippy::too_many_arguments)]
 fn strip_sums<I: Iterator<Item = (u32, u32)>>(
-    chunks: &[(&Family, &Chunk, u32)],
+    chunks: Both,
     side: i64,
     strip: (u32, u32),
     cells_in: &(impl Fn(Pt, Pt, (u32, u32)) -> I + Sync),
@@ -527,19 +560,28 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
     tolerance: f64,
     out: &mut Sums,
 ) -> Result<()> {
-    const PLUS: u32 = 1 << 31;
     let rows = out.over.len() / cols.max(1);
-    // The grid records of every segment, written in place into one buffer of the exact size
-    // (a parallel collect or an append would need up to twice the memory).
     // Only the chunks whose x range reaches the strip make their points again.
     let reaches =
         |ch: &Chunk| (ch.min_x / side) as u32 <= strip.1 && (ch.max_x / side) as u32 >= strip.0;
-    // Per chunk: its grid records and its segments in the strip.
-    let counts: Vec<(usize, usize)> = chunks
-        .par_iter()
-        .map(|&(f, ch, _)| {
+    // The chunks in groups of consecutive ones, each group laid out by one task: per group,
+    // not per chunk, are its counts and its slices of the buffers held (on a long basis there
+    // are tens of thousands of chunks). Records and segments come out in chunk order for any
+    // number of groups or threads.
+    const GROUPS: usize = 256;
+    let per_group = chunks.len().div_ceil(GROUPS).max(1);
+    let groups = || {
+        (0..chunks.len().div_ceil(per_group))
+            .into_par_iter()
+            .map(move |g| {
+                (g * per_group..((g + 1) * per_group).min(chunks.len())).map(move |i| chunks.get(i))
+            })
+    };
+    // Per group: its grid records and its segments in the strip.
+    let counts: Vec<(usize, usize)> = groups()
+        .map(|group| {
             let (mut n, mut m) = (0, 0);
-            if reaches(ch) {
+            for (f, ch, _) in group.filter(|(_, ch, _)| reaches(ch)) {
                 f.each_segment(ch, |a, b| {
                     let k = cells_in(a, b, strip).count();
                     n += k;
@@ -567,7 +609,7 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
         };
         nseg
     ];
-    let mut slices = Vec::with_capacity(chunks.len());
+    let mut slices = Vec::with_capacity(counts.len());
     let (mut rest, mut rest_segs) = (entries.as_mut_slice(), segs.as_mut_slice());
     let mut first_seg = 0u32;
     for &(n, m) in &counts {
@@ -578,28 +620,28 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
         rest_segs = stail;
         first_seg += m as u32;
     }
-    chunks
-        .par_iter()
+    groups()
         .zip(slices)
-        .filter(|(&(_, ch, _), _)| reaches(ch))
-        .for_each(|(&(f, ch, tag), (out, out_segs, first))| {
+        .for_each(|(group, (out, out_segs, first))| {
             let mut out = out.iter_mut();
             let mut id = first;
-            f.each_segment(ch, |a, b| {
-                let mut any = false;
-                for (cx, cy) in cells_in(a, b, strip) {
-                    *out.next().expect("counted") = [cx, cy, id | tag];
-                    any = true;
-                }
-                if any {
-                    out_segs[(id - first) as usize] = Ends {
-                        a,
-                        b,
-                        curve: ch.curve,
-                    };
-                    id += 1;
-                }
-            });
+            for (f, ch, tag) in group.filter(|(_, ch, _)| reaches(ch)) {
+                f.each_segment(ch, |a, b| {
+                    let mut any = false;
+                    for (cx, cy) in cells_in(a, b, strip) {
+                        *out.next().expect("counted") = [cx, cy, id | tag];
+                        any = true;
+                    }
+                    if any {
+                        out_segs[(id - first) as usize] = Ends {
+                            a,
+                            b,
+                            curve: ch.curve,
+                        };
+                        id += 1;
+                    }
+                });
+            }
         });
     // Records are unique, so the sorted order is a function of the input.
     entries.par_sort_unstable();
@@ -673,8 +715,14 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
             ));
         }
         for (k, &[o, u]) in c.sums.iter().enumerate() {
-            out.over[k] += i64::from(o);
-            out.under[k] += i64::from(u);
+            match (out.over[k].checked_add(o), out.under[k].checked_add(u)) {
+                (Some(o), Some(u)) => (out.over[k], out.under[k]) = (o, u),
+                _ => {
+                    return Err(Error::Internal(
+                        "linking: more than 2^31 crossings of one pair of curves".into(),
+                    ))
+                }
+            }
         }
         for (a, b) in out.ambiguous.iter_mut().zip(&c.ambiguous) {
             *a |= b;

@@ -279,13 +279,17 @@ pub enum Faces<'a> {
 /// The walks with backtracks cancelled, their left push-offs and the center of their
 /// vertices.
 struct Prepared<'a> {
-    walks: Vec<Vec<u32>>,
+    walks: Vec<std::borrow::Cow<'a, [u32]>>,
     crossings: Vec<Vec<Crossing>>,
     center: V3,
     rotation: Rotation<'a>,
 }
 
-fn prepare<'a>(positions: Points, faces: Faces<'a>, cycles: &[Vec<u32>]) -> Result<Prepared<'a>> {
+fn prepare<'a>(
+    positions: Points,
+    faces: Faces<'a>,
+    cycles: &'a [Vec<u32>],
+) -> Result<Prepared<'a>> {
     let nv = positions.len();
     for (c, w) in cycles.iter().enumerate() {
         if let Some(&v) = w.iter().find(|&&v| v as usize >= nv) {
@@ -294,7 +298,8 @@ fn prepare<'a>(positions: Points, faces: Faces<'a>, cycles: &[Vec<u32>]) -> Resu
             )));
         }
     }
-    let walks: Vec<Vec<u32>> = cycles.par_iter().map(|w| surface::reduce_walk(w)).collect();
+    let walks: Vec<std::borrow::Cow<[u32]>> =
+        cycles.par_iter().map(|w| surface::reduced(w)).collect();
     let rotation = match faces {
         Faces::Triangles(t) => Rotation::Corners(Corners::build(nv, t, &walks)?),
         Faces::Rings { starts, link } => {
@@ -316,7 +321,7 @@ fn prepare<'a>(positions: Points, faces: Faces<'a>, cycles: &[Vec<u32>]) -> Resu
     // Coordinates relative to the middle of the walks keep the pushed points' rounding small.
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
-    for &v in walks.iter().flatten() {
+    for &v in walks.iter().flat_map(|w| w.iter()) {
         let p = positions.get(v as usize);
         for k in 0..3 {
             lo[k] = lo[k].min(p[k]);
@@ -457,7 +462,7 @@ fn pair_failure(s: &crossings::Sums, li: usize, lj: usize, expected: i64) -> Opt
             ));
         }
     }
-    let diff = s.over[ij] - s.over[ji];
+    let diff = i64::from(s.over[ij]) - i64::from(s.over[ji]);
     (diff != expected).then(|| {
         format!(
             "Lk(a, b+) - Lk(a, b-) = {diff}, but the intersection number is {expected} (a push-off \
@@ -611,8 +616,9 @@ fn linking_numbers_with(
         pushed_points: prep.crossings.iter().map(|c| c.len() as u64).sum(),
         ..LinkingStats::default()
     };
-    let mut over = vec![0i64; m * m];
-    let mut under = vec![0i64; m * m];
+    // Made from the first pass's sums (its subset is every cycle, in order) once its grid is
+    // gone, so that they are not held while the grid is counted (2 MB at genus 176).
+    let (mut over, mut under): (Vec<i64>, Vec<i64>) = (Vec::new(), Vec::new());
     // Unordered pairs (i <= j) still to be settled, with the last reason they failed.
     let mut pending: Vec<(usize, usize, String)> = Vec::new();
     for (pass, &(rel, dir)) in attempts.iter().enumerate() {
@@ -646,30 +652,36 @@ fn linking_numbers_with(
                 .binary_search(&c)
                 .expect("every pending cycle is in the subset")
         };
-        let mut settle = |i: usize, j: usize| -> Option<String> {
-            let (li, lj) = (local(i), local(j));
-            if let Some(why) = pair_failure(&sums, li, lj, expected[i * m + j]) {
-                return Some(why);
-            }
-            let n = sums.cols;
-            for (a, b, la, lb) in [(i, j, li, lj), (j, i, lj, li)] {
-                over[a * m + b] = sums.over[la * n + lb];
-                under[a * m + b] = sums.under[la * n + lb];
-            }
-            None
-        };
-        pending = if pass == 0 {
+        if pass == 0 {
+            debug_assert_eq!(sums.cols, m);
             stats.grid = sums.stats;
-            (0..m)
+            // The failing pairs' entries are written again by the pass that settles them.
+            pending = (0..m)
                 .flat_map(|j| (0..=j).map(move |i| (i, j)))
-                .filter_map(|(i, j)| settle(i, j).map(|why| (i, j, why)))
-                .collect()
+                .filter_map(|(i, j)| {
+                    pair_failure(&sums, i, j, expected[i * m + j]).map(|why| (i, j, why))
+                })
+                .collect();
+            let wide = |x: Vec<i32>| x.into_iter().map(i64::from).collect();
+            (over, under) = (wide(sums.over), wide(sums.under));
         } else {
-            pending
+            let mut settle = |i: usize, j: usize| -> Option<String> {
+                let (li, lj) = (local(i), local(j));
+                if let Some(why) = pair_failure(&sums, li, lj, expected[i * m + j]) {
+                    return Some(why);
+                }
+                let n = sums.cols;
+                for (a, b, la, lb) in [(i, j, li, lj), (j, i, lj, li)] {
+                    over[a * m + b] = sums.over[la * n + lb].into();
+                    under[a * m + b] = sums.under[la * n + lb].into();
+                }
+                None
+            };
+            pending = pending
                 .into_iter()
                 .filter_map(|(i, j, _)| settle(i, j).map(|why| (i, j, why)))
-                .collect()
-        };
+                .collect();
+        }
         if pending.is_empty() {
             break;
         }

@@ -44,6 +44,24 @@ pub(super) fn edge_key(a: u32, b: u32) -> u64 {
     ((lo as u64) << 32) | hi as u64
 }
 
+/// [`reduce_walk`] without a copy when the walk is reduced already (as lifted and tightened
+/// loops are): the walks of a long basis are a tenth of the linking step's memory.
+pub(super) fn reduced(walk: &[u32]) -> std::borrow::Cow<'_, [u32]> {
+    if is_reduced(walk) {
+        std::borrow::Cow::Borrowed(walk)
+    } else {
+        std::borrow::Cow::Owned(reduce_walk(walk))
+    }
+}
+
+/// Whether [`reduce_walk`] leaves `walk` as it is: at least three vertices, none equal to the
+/// next or to the one after it, cyclically (no repeat, no backtrack, across the closing step
+/// too).
+fn is_reduced(walk: &[u32]) -> bool {
+    let n = walk.len();
+    n >= 3 && (0..n).all(|k| walk[k] != walk[(k + 1) % n] && walk[k] != walk[(k + 2) % n])
+}
+
 /// Reduces a closed walk: drops a vertex that repeats its predecessor and cancels every
 /// backtrack `x -> y -> x`, including those across the closing step. A walk that cancels
 /// to fewer than three vertices is the zero chain and comes back empty.
@@ -107,7 +125,11 @@ impl Corners {
     /// # Complexity
     /// O(F) time over all triangles (parallel), O(V / 8) bytes for a membership bitmap, and
     /// 12 bytes per corner at a walk vertex.
-    pub(super) fn build(nv: usize, triangles: &[[u32; 3]], walks: &[Vec<u32>]) -> Result<Self> {
+    pub(super) fn build<W: AsRef<[u32]>>(
+        nv: usize,
+        triangles: &[[u32; 3]],
+        walks: &[W],
+    ) -> Result<Self> {
         if let Some(f) = triangles.par_iter().position_first(|t| {
             t.iter().any(|&v| v as usize >= nv) || t[0] == t[1] || t[1] == t[2] || t[0] == t[2]
         }) {
@@ -117,11 +139,11 @@ impl Corners {
             )));
         }
         let mut marked = vec![0u64; nv.div_ceil(64)];
-        for &v in walks.iter().flatten() {
+        for &v in walks.iter().flat_map(|w| w.as_ref()) {
             marked[v as usize / 64] |= 1 << (v % 64);
         }
         let is_hub = |v: u32| marked[v as usize / 64] >> (v % 64) & 1 == 1;
-        let mut corners: Vec<[u32; 3]> = if walks.iter().all(|w| w.is_empty()) {
+        let mut corners: Vec<[u32; 3]> = if walks.iter().all(|w| w.as_ref().is_empty()) {
             Vec::new()
         } else {
             triangles
@@ -389,14 +411,19 @@ pub(super) fn pushed_point(
 /// # Complexity
 /// O(L log L) time for walks of total length `L` plus O(C log L) for `C` crossings in all,
 /// O(L + m^2) memory.
-pub(super) fn crossing_counts(walks: &[Vec<u32>], crossings: &[Vec<Crossing>]) -> Vec<i64> {
+pub(super) fn crossing_counts<W: AsRef<[u32]>>(
+    walks: &[W],
+    crossings: &[Vec<Crossing>],
+) -> Vec<i64> {
     let m = walks.len();
     // (edge, walk, net runs from the smaller to the larger vertex): 16 bytes a walk edge,
     // merged in place, since this table lives beside all the crossings.
     // Collected on one thread into an exact allocation: rayon's collect of a flat map grows
     // a vector per thread and then copies them, three times this table at its peak.
-    let mut net: Vec<(u64, u32, i32)> = Vec::with_capacity(walks.iter().map(Vec::len).sum());
+    let mut net: Vec<(u64, u32, i32)> =
+        Vec::with_capacity(walks.iter().map(|w| w.as_ref().len()).sum());
     for (i, w) in walks.iter().enumerate() {
+        let w = w.as_ref();
         let n = w.len();
         net.extend((0..n).map(|k| {
             let (x, y) = (w[k], w[(k + 1) % n]);
@@ -578,7 +605,7 @@ mod tests {
         g[0].swap(0, 1);
         assert!(Corners::build(p.len(), &g, std::slice::from_ref(&walk)).is_err());
         // Indices out of range, degenerate triangles.
-        assert!(Corners::build(3, &f, &[]).is_err());
-        assert!(Corners::build(6, &[[0, 0, 1]], &[]).is_err());
+        assert!(Corners::build::<Vec<u32>>(3, &f, &[]).is_err());
+        assert!(Corners::build::<Vec<u32>>(6, &[[0, 0, 1]], &[]).is_err());
     }
 }
