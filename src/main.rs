@@ -104,7 +104,7 @@ fn return_freed_memory() {}
 /// worker threads' buffers of the linking step's strips and of the trees) stay resident in
 /// their arenas, and the next phase allocates in others: measured on the 1M-triangle
 /// lattice, the annotation phase then peaked at 53 MiB resident instead of 42 MiB, and
-/// tightening at 53 MiB instead of 47 MiB. A trim costs well under a millisecond here.
+/// tightening at 53 MiB instead of 47 MiB. A trim took 0.01 to 1.5 ms there.
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 pub(crate) fn trim_freed_memory() {
     // SAFETY: malloc_trim only releases free memory of glibc's arenas (taking each arena's
