@@ -45,7 +45,7 @@
 //!
 //! # Complexity
 //! O(F log F) for the sort and O(F log F + K) for the traversal on meshes whose triangles
-//! are of comparable size (K: pairs of boxes that overlap). Memory: 16 bytes per triangle
+//! are of comparable size (K: pairs of boxes that overlap). Memory: 8 bytes per triangle
 //! during the sort, then 4 bytes per triangle and 6 bytes per triangle of tree, all taken
 //! from the mesh's [`Store`](crate::storage::Store) (spilled in a bounded run).
 
@@ -134,13 +134,19 @@ pub fn self_intersections(mesh: &Mesh) -> SelfIntersections {
     };
 
     // Sort the kept triangles by the Morton code of their centroid (ties by index, so the
-    // order is deterministic).
-    // Degenerate triangles get the largest key and are cut off after the sort.
+    // order is deterministic). One u64 a triangle: the index in the low `index_bits`, the
+    // code's top `63 - index_bits` bits above it (at least 10 a coordinate, for 2^32
+    // triangles; 14 for a million), which halves the peak of the check (measured on the
+    // 1M-triangle lattice: it was the largest of `hantun loops` once the surface was
+    // extracted in place). The search finds the same pairs at any code precision.
+    // Degenerate triangles get the top bit and are cut off after the sort.
     let kept = triangles
         .par_iter()
         .filter(|t| !index_degenerate(t))
         .count();
-    let mut keys: Array<[u64; 2]> = store.zeroed(triangles.len());
+    let index_bits = 64 - (triangles.len() as u64).leading_zeros();
+    let index_mask = (1u64 << index_bits) - 1;
+    let mut keys: Array<u64> = store.zeroed(triangles.len());
     let scale = [0, 1, 2].map(|k| {
         let ext = bounds.1[k] - bounds.0[k];
         if ext > 0.0 {
@@ -154,7 +160,7 @@ pub fn self_intersections(mesh: &Mesh) -> SelfIntersections {
         .enumerate()
         .for_each(|(i, (key, t))| {
             if index_degenerate(t) {
-                *key = [u64::MAX, i as u64];
+                *key = 1 << 63 | i as u64;
                 return;
             }
             let c = corners(t);
@@ -162,17 +168,15 @@ pub fn self_intersections(mesh: &Mesh) -> SelfIntersections {
                 let centroid = (c[0][k] + c[1][k] + c[2][k]) / 3.0;
                 (((centroid - bounds.0[k]) * scale[k]).max(0.0) as u64).min((1 << 21) - 1)
             });
-            *key = [
-                spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2,
-                i as u64,
-            ];
+            let code = spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2;
+            *key = code & !index_mask | i as u64;
         });
     keys.par_sort_unstable();
     let mut items: Array<u32> = store.zeroed(kept);
     items
         .par_iter_mut()
         .zip(keys[..kept].par_iter())
-        .for_each(|(it, k)| *it = k[1] as u32);
+        .for_each(|(it, k)| *it = (k & index_mask) as u32);
     drop(keys);
 
     let leaves = kept.div_ceil(LEAF);
