@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::loops::{self, classify, walk};
-use crate::mesh::{Mesh, Positions};
+use crate::mesh::Mesh;
 use crate::output::{ComponentReport, HoleReport, InputSummary, Loop, LoopsFile, FORMAT};
 use crate::progress::{Observer, Phase, Silent};
 use crate::reeb::{self, sweep};
@@ -119,21 +119,12 @@ pub fn find_loops_owned(
     observer: &dyn Observer,
 ) -> Result<LoopsFile> {
     let dir = direction(options)?;
-    let Mesh {
-        positions,
-        triangles,
-        polygons,
-    } = mesh;
-    let store = positions.store().clone();
-    observer.begin(Phase::Surface, triangles.len() as u64);
-    let warnings = degenerate_faces(&triangles);
-    let narrowed = Positions::narrow(positions);
-    let extracted = match Surface::extract_all_closed(narrowed.points(), &triangles, &store, dir) {
-        Some(surfaces) => {
-            observer.advance(triangles.len() as u64);
-            let (vertices, faces) = (narrowed.len() as u64, triangles.len() as u64);
-            drop(narrowed);
-            drop(triangles);
+    let (vertices, faces) = (mesh.positions.len() as u64, mesh.triangles.len() as u64);
+    observer.begin(Phase::Surface, faces);
+    let warnings = degenerate_faces(&mesh.triangles);
+    let extracted = match Surface::extract_all_closed_owned(mesh, dir) {
+        Ok(surfaces) => {
+            observer.advance(faces);
             Extracted {
                 dir,
                 surfaces,
@@ -143,14 +134,7 @@ pub fn find_loops_owned(
                 sealed: None,
             }
         }
-        None => {
-            let mesh = Mesh {
-                positions: narrowed.into_double(),
-                triangles,
-                polygons,
-            };
-            extract_general(&mesh, path, options, observer, dir, warnings, true)?
-        }
+        Err(mesh) => extract_general(&mesh, path, options, observer, dir, warnings, true)?,
     };
     finish(extracted, path, options, observer)
 }

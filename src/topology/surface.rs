@@ -210,7 +210,45 @@ impl Surface {
         store: &Store,
         direction: [f64; 3],
     ) -> Option<Vec<Surface>> {
-        extract_consistent_in(positions, triangles, store, direction, false)
+        extract_consistent_in(
+            positions,
+            Faces::Borrowed(triangles),
+            None,
+            store,
+            direction,
+            false,
+        )
+        .ok()
+    }
+
+    /// [`Surface::extract_all_closed`] on a mesh it owns, as
+    /// [`crate::pipeline::find_loops_owned`] runs it: the positions narrowed where that is
+    /// exact ([`Positions::narrow`]), the triangles mapped to sweep positions in place and
+    /// freed once bucketed, which takes 8 bytes a face off the extraction's peak and one of
+    /// the two passes that map the faces. `Err` gives the mesh back for the general path, its
+    /// triangles in their input order and ids, its positions the same values in double
+    /// precision.
+    pub fn extract_all_closed_owned(
+        mesh: Mesh,
+        direction: [f64; 3],
+    ) -> std::result::Result<Vec<Surface>, Box<Mesh>> {
+        let Mesh {
+            positions,
+            triangles,
+            polygons,
+        } = mesh;
+        let store = positions.store().clone();
+        let degree = degrees(&store, positions.len(), &triangles);
+        let (narrowed, heights) = narrow_measured(positions, &degree, direction);
+        let (faces, measured) = (Faces::Owned(triangles), Some((degree, heights)));
+        let points = narrowed.points();
+        extract_consistent_in(points, faces, measured, &store, direction, false).map_err(|t| {
+            Box::new(Mesh {
+                positions: narrowed.into_double(),
+                triangles: t.expect("owned triangles come back"),
+                polygons,
+            })
+        })
     }
 
     /// The general path of [`Surface::extract_all`], without trying the fast one first (for
@@ -325,27 +363,41 @@ fn extract_all_consistent(
 ) -> Option<Vec<Surface>> {
     extract_consistent_in(
         (&mesh.positions).into(),
-        &mesh.triangles,
+        Faces::Borrowed(&mesh.triangles),
+        None,
         mesh.positions.store(),
         direction,
         with_triangles,
     )
+    .ok()
 }
 
-/// [`extract_all_consistent`] on positions of either precision, arrays from `store`.
+/// The input triangles as the fast path gets them.
+enum Faces<'a> {
+    /// The caller's, left as they are: bucketed into an array of their own.
+    Borrowed(&'a [[u32; 3]]),
+    /// The caller's to spend: mapped to sweep positions in place, then bucketed with their
+    /// input positions and freed; rebuilt in their input order and ids when the fast path
+    /// fails.
+    Owned(Array<[u32; 3]>),
+}
+
+/// [`extract_all_consistent`] on positions of either precision, arrays from `store`. On
+/// failure, the owned triangles come back as they came in.
 fn extract_consistent_in(
     points: Points,
-    triangles: &[[u32; 3]],
+    triangles: Faces,
+    measured: Option<(Array<u32>, Heights)>,
     store: &Store,
     direction: [f64; 3],
     with_triangles: bool,
-) -> Option<Vec<Surface>> {
+) -> std::result::Result<Vec<Surface>, Option<Array<[u32; 3]>>> {
     match points {
         Points::Single(p) => {
-            extract_consistent_with(p, triangles, store, direction, with_triangles)
+            extract_consistent_with(p, triangles, measured, store, direction, with_triangles)
         }
         Points::Double(p) => {
-            extract_consistent_with(p, triangles, store, direction, with_triangles)
+            extract_consistent_with(p, triangles, measured, store, direction, with_triangles)
         }
     }
 }
@@ -395,18 +447,15 @@ impl Coords for &[[f32; 3]] {
     }
 }
 
-fn extract_consistent_with(
-    points: impl Coords,
-    triangles: &[[u32; 3]],
-    store: &Store,
-    direction: [f64; 3],
-    with_triangles: bool,
-) -> Option<Vec<Surface>> {
-    let store = store.clone();
-    let nv = points.len();
-    let proper = |t: &[u32; 3]| t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
-    // Degrees in input ids, where a face's vertices are near each other in memory; a vertex
-    // of no (non-degenerate) face has none and is left out.
+/// Whether a face has three distinct vertices (the others are left out).
+#[inline]
+fn proper(t: &[u32; 3]) -> bool {
+    t[0] != t[1] && t[1] != t[2] && t[0] != t[2]
+}
+
+/// The number of proper faces at each vertex, in input ids (where a face's vertices are near
+/// each other in memory); a vertex of none is left out of the surfaces.
+fn degrees(store: &Store, nv: usize, triangles: &[[u32; 3]]) -> Array<u32> {
     let mut degree: Array<u32> = store.zeroed(nv);
     {
         let degree: &mut [u32] = &mut degree;
@@ -416,17 +465,100 @@ fn extract_consistent_with(
             }
         }
     }
-    let d = direction;
-    let height = |p: [f64; 3]| p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
-    let (mut n, mut lo, mut hi, mut finite) = (0usize, f64::INFINITY, f64::NEG_INFINITY, true);
-    for (p, &g) in points.each().zip(degree.iter()) {
-        if g > 0 {
-            let h = height(p);
-            n += 1;
-            (lo, hi) = (lo.min(h), hi.max(h));
-            finite &= h.is_finite();
+    degree
+}
+
+/// The height of `p` along `d`.
+#[inline(always)]
+fn height_along(p: [f64; 3], d: [f64; 3]) -> f64 {
+    p[0] * d[0] + p[1] * d[1] + p[2] * d[2]
+}
+
+/// The number of vertices with faces and the range of their heights.
+#[derive(Debug, Clone, Copy)]
+struct Heights {
+    n: usize,
+    lo: f64,
+    hi: f64,
+    finite: bool,
+}
+
+impl Heights {
+    fn new() -> Heights {
+        Heights {
+            n: 0,
+            lo: f64::INFINITY,
+            hi: f64::NEG_INFINITY,
+            finite: true,
         }
     }
+
+    #[inline(always)]
+    fn add(&mut self, h: f64) {
+        self.n += 1;
+        (self.lo, self.hi) = (self.lo.min(h), self.hi.max(h));
+        self.finite &= h.is_finite();
+    }
+}
+
+/// [`Positions::narrow`] and the [`Heights`] of the vertices with faces in one pass: the
+/// single precision copy written while each value is checked (the exit-free loop of
+/// [`Positions::gather`]), the heights from the same values. Three passes over the positions
+/// in one (the check, the copy and the heights: 0.1 s on 10.9M vertices).
+fn narrow_measured(
+    positions: Array<[f64; 3]>,
+    degree: &[u32],
+    direction: [f64; 3],
+) -> (Positions, Heights) {
+    let store = positions.store().clone();
+    let mut heights = Heights::new();
+    let mut differ = 0u64;
+    let mut single: Array<[f32; 3]> = store.zeroed(positions.len());
+    for ((s, p), &g) in single.iter_mut().zip(positions.iter()).zip(degree) {
+        *s = p.map(|x| x as f32);
+        for k in 0..3 {
+            differ |= f64::from(s[k]).to_bits() ^ p[k].to_bits();
+        }
+        if g > 0 {
+            heights.add(height_along(*p, direction));
+        }
+    }
+    if differ == 0 {
+        (Positions::Single(single), heights)
+    } else {
+        (Positions::Double(positions), heights)
+    }
+}
+
+fn extract_consistent_with(
+    points: impl Coords,
+    input: Faces,
+    measured: Option<(Array<u32>, Heights)>,
+    store: &Store,
+    direction: [f64; 3],
+    with_triangles: bool,
+) -> std::result::Result<Vec<Surface>, Option<Array<[u32; 3]>>> {
+    let store = store.clone();
+    let borrowed = match input {
+        Faces::Borrowed(t) => Some(t),
+        Faces::Owned(_) => None,
+    };
+    let triangles: &[[u32; 3]] = match &input {
+        Faces::Borrowed(t) => t,
+        Faces::Owned(t) => t,
+    };
+    let nv = points.len();
+    let (degree, Heights { n, lo, hi, finite }) = measured.unwrap_or_else(|| {
+        let degree = degrees(&store, nv, triangles);
+        let mut heights = Heights::new();
+        for (p, &g) in points.each().zip(degree.iter()) {
+            if g > 0 {
+                heights.add(height_along(p, direction));
+            }
+        }
+        (degree, heights)
+    });
+    let height = |p: [f64; 3]| height_along(p, direction);
     let mut order: Array<u32> = store.zeroed(n);
     let mut rank: Array<u32> = store.filled(nv, u32::MAX);
     let mut link_start: Array<u32> = store.zeroed(n + 1);
@@ -501,36 +633,73 @@ fn extract_consistent_with(
         }
     }
 
-    // Faces in sweep positions, bucketed by the block of their lowest vertex.
+    // Faces in sweep positions, bucketed by the block of their lowest vertex. Owned
+    // triangles are mapped in place by the pass that counts the buckets (so that the scatter
+    // reads no `rank` again), then scattered with their input positions alongside, and
+    // freed: from there on the extraction holds 16 bytes a face of them instead of 24 (the
+    // input triangles and the bucketed faces), and on failure the input comes back from
+    // the two. Their degenerate faces (left in input ids) go to a last bucket of their own.
     const BLOCK: u32 = 14;
     let nblocks = (n >> BLOCK) + 1;
-    let (faces, bounds, reach) = {
-        let rank: &[u32] = &rank;
-        let swept = |t: &[u32; 3]| t.map(|v| rank[v as usize]);
-        let block = |s: &[u32; 3]| (s[0].min(s[1]).min(s[2]) >> BLOCK) as usize;
-        let mut bucket = vec![0usize; nblocks + 1];
-        // The highest vertex of a face in each bucket: how far up its pairs reach.
-        let mut reach = vec![0u32; nblocks];
-        for t in triangles.iter().filter(|t| proper(t)) {
-            let s = swept(t);
-            let b = block(&s);
-            bucket[b + 1] += 1;
+    let block = |s: &[u32; 3]| (s[0].min(s[1]).min(s[2]) >> BLOCK) as usize;
+    let mut bounds = vec![0usize; nblocks + 2];
+    // The highest vertex of a face in each bucket: how far up its pairs reach.
+    let mut reach = vec![0u32; nblocks];
+    let (mut faces, perm, rank) = {
+        let r: &[u32] = &rank;
+        let swept = |t: &[u32; 3]| t.map(|v| r[v as usize]);
+        let count = |bounds: &mut [usize], reach: &mut [u32], s: &[u32; 3]| {
+            let b = block(s);
+            bounds[b + 1] += 1;
             reach[b] = reach[b].max(s[0].max(s[1]).max(s[2]));
+        };
+        match input {
+            Faces::Borrowed(t) => {
+                for s in t.iter().filter(|t| proper(t)).map(swept) {
+                    count(&mut bounds, &mut reach, &s);
+                }
+                for b in 0..=nblocks {
+                    bounds[b + 1] += bounds[b];
+                }
+                let mut next = bounds.clone();
+                let mut faces: Array<[u32; 3]> = store.zeroed(bounds[nblocks]);
+                let out: &mut [[u32; 3]] = &mut faces;
+                for s in t.iter().filter(|t| proper(t)).map(swept) {
+                    let at = &mut next[block(&s)];
+                    out[*at] = s;
+                    *at += 1;
+                }
+                (faces, None, Some(rank))
+            }
+            Faces::Owned(mut t) => {
+                for x in t.iter_mut() {
+                    if proper(x) {
+                        *x = swept(x);
+                        count(&mut bounds, &mut reach, x);
+                    } else {
+                        bounds[nblocks + 1] += 1;
+                    }
+                }
+                // Only the borrowed input's components need it further on.
+                drop(rank);
+                for b in 0..=nblocks {
+                    bounds[b + 1] += bounds[b];
+                }
+                let mut next = bounds.clone();
+                let mut faces: Array<[u32; 3]> = store.zeroed(t.len());
+                let mut perm: Array<u32> = store.zeroed(t.len());
+                let (out, from): (&mut [[u32; 3]], &mut [u32]) = (&mut faces, &mut perm);
+                for (i, s) in t.iter().enumerate() {
+                    let at = &mut next[if proper(s) { block(s) } else { nblocks }];
+                    out[*at] = *s;
+                    from[*at] = i as u32;
+                    *at += 1;
+                }
+                (faces, Some(perm), None)
+            }
         }
-        for b in 0..nblocks {
-            bucket[b + 1] += bucket[b];
-        }
-        let bounds = bucket.clone();
-        let mut faces: Array<[u32; 3]> = store.zeroed(bucket[nblocks]);
-        let out: &mut [[u32; 3]] = &mut faces;
-        for t in triangles.iter().filter(|t| proper(t)) {
-            let s = swept(t);
-            let at = &mut bucket[block(&s)];
-            out[*at] = s;
-            *at += 1;
-        }
-        (faces, bounds, reach)
     };
+    let mapped = bounds[nblocks];
 
     // (from, to) successor pairs per vertex, from << 32 | to: face (a, b, c) says that
     // around a, b is followed by c. Then chained into rings, block by block: once the faces
@@ -562,7 +731,7 @@ fn extract_consistent_with(
     let mut fill = degree;
     fill.truncate(n);
     fill.copy_from_slice(&start[..n]);
-    {
+    let chained = 'rings: {
         let pairs: &mut [u64] = &mut pairs;
         let fill: &mut [u32] = &mut fill;
         let (ring_out, order): (&mut [u32], &[u32]) = (&mut link, &order);
@@ -587,20 +756,33 @@ fn extract_consistent_with(
                     wrapped.extend_from_slice(&pairs[..range.len() - (cap - lo)]);
                     &mut wrapped[..]
                 };
-                chain(group, order, &mut ring_out[range.clone()])?;
+                if chain(group, order, &mut ring_out[range.clone()]).is_none() {
+                    break 'rings false;
+                }
                 // Its pairs are all in, so v's fill position is spent: the slot holds its
                 // parent in the union-find of the components from now on.
                 join_lower(fill, v, &ring_out[range]);
             }
         }
-    }
+        true
+    };
     drop(pairs);
+    if !chained {
+        drop(link);
+        return Err(perm.map(|perm| restore_input(&store, &faces, &perm, &order, mapped)));
+    }
+    let first_faces = match (borrowed, &rank, &perm) {
+        (Some(triangles), Some(rank), _) => FirstFaces::Input(triangles, rank),
+        (_, _, Some(perm)) => FirstFaces::Bucketed(&faces[..mapped], perm),
+        _ => unreachable!("borrowed triangles keep `rank`, owned ones have `perm`"),
+    };
+    let (count, comp) = components_in_sweep_order(&store, first_faces, fill);
+    drop((rank, perm));
     // Without a triangle list to take their place, the bucketed faces are spent (12 bytes a
     // face less at the extraction's peak, which is the run's on large meshes).
+    faces.truncate(mapped);
     let mut faces = Some(faces).filter(|_| with_triangles);
     let positions = points.gather(&store, &order);
-    let (count, comp) = components_in_sweep_order(&store, triangles, &rank, fill);
-    drop(rank);
 
     // One component: the bucketed faces' array takes its triangles (as many: one per three
     // half-edges), which spares faulting in a fresh one.
@@ -651,7 +833,27 @@ fn extract_consistent_with(
             seals: None,
         });
     }
-    Some(out)
+    Ok(out)
+}
+
+/// The input triangles back from the bucketed faces: the first `mapped` (the proper ones)
+/// back in input ids (`order`), each face at its input position `perm`.
+fn restore_input(
+    store: &Store,
+    faces: &[[u32; 3]],
+    perm: &[u32],
+    order: &[u32],
+    mapped: usize,
+) -> Array<[u32; 3]> {
+    let mut out: Array<[u32; 3]> = store.zeroed(faces.len());
+    for (k, (t, &i)) in faces.iter().zip(perm).enumerate() {
+        out[i as usize] = if k < mapped {
+            t.map(|s| order[s as usize])
+        } else {
+            *t
+        };
+    }
+    out
 }
 
 /// Chains the successor pairs `from << 32 | to` of one vertex into its ring, starting at the
@@ -812,13 +1014,20 @@ fn join_lower(parent: &mut [u32], v: usize, ring: &[u32]) {
     }
 }
 
+/// Where the components' first faces in the input order are found.
+enum FirstFaces<'a> {
+    /// The input triangles in input ids, and the sweep position of each input vertex.
+    Input(&'a [[u32; 3]], &'a [u32]),
+    /// The proper faces in sweep positions, each with its input position.
+    Bucketed(&'a [[u32; 3]], &'a [u32]),
+}
+
 /// The components of the rings in sweep positions, from the union-find of [`join_lower`] run
 /// over every vertex: their number, and each vertex's, numbered in the order of each
-/// component's first face in `triangles` (as [`crate::topology::components`] numbers them).
+/// component's first face in the input (as [`crate::topology::components`] numbers them).
 fn components_in_sweep_order(
     store: &Store,
-    triangles: &[[u32; 3]],
-    rank: &[u32],
+    faces: FirstFaces,
     mut sets: Array<u32>,
 ) -> (u32, Array<u32>) {
     let n = sets.len();
@@ -831,16 +1040,35 @@ fn components_in_sweep_order(
     }
     if count > 1 {
         let mut label: Array<u32> = store.filled(n, u32::MAX);
-        let mut next = 0;
-        for t in triangles {
-            if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
-                let r = parent[rank[t[0] as usize] as usize] as usize;
-                if label[r] == u32::MAX {
-                    label[r] = next;
-                    next += 1;
-                    if next == count {
-                        break;
+        match faces {
+            FirstFaces::Input(triangles, rank) => {
+                let mut next = 0;
+                for t in triangles {
+                    if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                        let r = parent[rank[t[0] as usize] as usize] as usize;
+                        if label[r] == u32::MAX {
+                            label[r] = next;
+                            next += 1;
+                            if next == count {
+                                break;
+                            }
+                        }
                     }
+                }
+            }
+            FirstFaces::Bucketed(faces, input) => {
+                // The first face of each root's component, then the roots in that order.
+                for (t, &f) in faces.iter().zip(input) {
+                    let r = parent[t[0] as usize] as usize;
+                    label[r] = label[r].min(f);
+                }
+                let mut roots: Vec<(u32, u32)> = (0..n as u32)
+                    .filter(|&r| parent[r as usize] == r)
+                    .map(|r| (label[r as usize], r))
+                    .collect();
+                roots.sort_unstable();
+                for (k, &(_, r)) in roots.iter().enumerate() {
+                    label[r as usize] = k as u32;
                 }
             }
         }
@@ -1278,6 +1506,38 @@ mod tests {
                 let turned: Vec<u32> = b[k..].iter().chain(&b[..k]).copied().collect();
                 assert_eq!(a, &turned[..]);
             }
+        }
+    }
+
+    #[test]
+    fn owned_extraction_is_the_borrowed_one_and_gives_back_a_failing_mesh() {
+        let mut mesh = two_tetrahedra();
+        // A degenerate face between the others: left out, and put back on failure.
+        mesh.triangles.push([6, 1, 6]);
+        mesh.triangles.swap(3, 9);
+        let dir = [0.3, 0.5, 0.8];
+        let borrowed = Surface::extract_all(&mesh, "t".as_ref(), dir).unwrap();
+        let owned = Surface::extract_all_closed_owned(mesh.clone(), dir).unwrap();
+        assert_eq!(owned.len(), borrowed.len());
+        for (a, b) in owned.iter().zip(&borrowed) {
+            assert_eq!(a.global, b.global);
+            assert_eq!(a.positions, b.positions);
+            assert_eq!(a.link_start, b.link_start);
+            assert_eq!(a.link, b.link);
+        }
+        // Open (a face gone), and with a face against its neighbours: the same mesh back.
+        let mut open = mesh.clone();
+        open.triangles = open
+            .triangles
+            .iter()
+            .copied()
+            .filter(|t| t[0] != 6)
+            .collect();
+        let mut flipped = mesh;
+        flipped.triangles[5].swap(0, 1);
+        for m in [open, flipped] {
+            let back = Surface::extract_all_closed_owned(m.clone(), dir).unwrap_err();
+            assert_eq!(*back, m);
         }
     }
 

@@ -170,11 +170,15 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     let mesh = hantun::input::read_mesh(file)?;
     let f = mesh.triangles.len() as f64;
     lap("read", f);
-    // The pipeline's path: the components come out of the surface extraction (a separate
+    // The CLI's path (pipeline::find_loops_owned): narrowed positions, the triangles
+    // bucketed in place, the components out of the surface extraction (a separate
     // union-find only when the mesh needs the general path).
-    let surface = topology::surface::Surface::extract_all(&mesh, file, reeb::DEFAULT_DIRECTION)?
-        .swap_remove(0);
-    drop(mesh);
+    let dir = reeb::DEFAULT_DIRECTION;
+    let surface = match topology::surface::Surface::extract_all_closed_owned(mesh, dir) {
+        Ok(s) => s,
+        Err(mesh) => topology::surface::Surface::extract_all_general(&mesh, file, dir)?,
+    }
+    .swap_remove(0);
     lap("components + sort + surface", f);
     // Local ids are sweep positions.
     let order: Vec<u32> = (0..surface.vertex_count() as u32).collect();
