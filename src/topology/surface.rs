@@ -468,6 +468,54 @@ fn degrees(store: &Store, nv: usize, triangles: &[[u32; 3]]) -> Array<u32> {
     degree
 }
 
+/// The volume enclosed by all the proper faces (six times over), summed in input order, and
+/// the sum of the magnitudes of its products, which bounds the rounding errors: the sum over
+/// the faces of the rings ([`ring_volume`]'s order, the one that decides the orientation)
+/// differs from this one by less than [`Rough::bound`], so beyond it both have the same sign.
+#[derive(Debug, Clone, Copy)]
+struct Rough {
+    sum: f64,
+    scale: f64,
+    faces: u64,
+}
+
+impl Rough {
+    fn new() -> Rough {
+        Rough {
+            sum: 0.0,
+            scale: 0.0,
+            faces: 0,
+        }
+    }
+
+    /// Adds the face `(a, b, c)`.
+    #[inline(always)]
+    fn add(&mut self, [a, b, c]: [[f64; 3]; 3]) {
+        self.faces += 1;
+        self.sum += triple(a, b, c);
+        self.scale += a[0].abs() * ((b[1] * c[2]).abs() + (b[2] * c[1]).abs())
+            + a[1].abs() * ((b[0] * c[2]).abs() + (b[2] * c[0]).abs())
+            + a[2].abs() * ((b[0] * c[1]).abs() + (b[1] * c[0]).abs());
+    }
+
+    /// A bound on the difference of two sums of the faces' triple products, each product in
+    /// any rotation of its face, the faces in any order: every product is off by at most 5
+    /// roundings (half an `EPSILON`) of its magnitudes, each of the `faces` additions by one
+    /// of the running sum's, which is below `scale`; twice that for the two sums, twice
+    /// again as a margin, and a term for the roundings of products that fall below the
+    /// normal range, which are absolute.
+    fn bound(&self) -> f64 {
+        let ops = self.faces as f64 + 8.0;
+        4.0 * ops * f64::EPSILON * self.scale + 64.0 * ops * f64::MIN_POSITIVE
+    }
+
+    /// Whether the faces point inward (a negative volume) when the rough sum says so for
+    /// certain, `None` when it is too close to zero (or not finite) to tell.
+    fn inward(&self) -> Option<bool> {
+        (self.sum.abs() > self.bound()).then_some(self.sum < 0.0)
+    }
+}
+
 /// The height of `p` along `d`.
 #[inline(always)]
 fn height_along(p: [f64; 3], d: [f64; 3]) -> f64 {
@@ -645,6 +693,10 @@ fn extract_consistent_with(
     let mut bounds = vec![0usize; nblocks + 2];
     // The highest vertex of a face in each bucket: how far up its pairs reach.
     let mut reach = vec![0u32; nblocks];
+    // The same pass sums the enclosed volume roughly ([`Rough`]): in input order too, a
+    // face's vertices are near each other in memory, and the exact sum over the rings (a pass
+    // of 0.13 s on 21.87M triangles) is then needed only for a volume too close to zero.
+    let mut rough = Rough::new();
     let (mut faces, perm, rank) = {
         let r: &[u32] = &rank;
         let swept = |t: &[u32; 3]| t.map(|v| r[v as usize]);
@@ -655,8 +707,9 @@ fn extract_consistent_with(
         };
         match input {
             Faces::Borrowed(t) => {
-                for s in t.iter().filter(|t| proper(t)).map(swept) {
-                    count(&mut bounds, &mut reach, &s);
+                for t in t.iter().filter(|t| proper(t)) {
+                    rough.add(t.map(|v| points.at(v as usize)));
+                    count(&mut bounds, &mut reach, &swept(t));
                 }
                 for b in 0..=nblocks {
                     bounds[b + 1] += bounds[b];
@@ -674,6 +727,7 @@ fn extract_consistent_with(
             Faces::Owned(mut t) => {
                 for x in t.iter_mut() {
                     if proper(x) {
+                        rough.add(x.map(|v| points.at(v as usize)));
                         *x = swept(x);
                         count(&mut bounds, &mut reach, x);
                     } else {
@@ -798,7 +852,21 @@ fn extract_consistent_with(
     let mut out = Vec::with_capacity(parts.len());
     for (global, positions, link_start, mut link) in parts {
         if !with_triangles {
-            orient_outward_rings(positions.points(), &link_start, &mut link);
+            // One surface: the rough volume of all the faces is its own, and decides unless
+            // it is too close to zero.
+            match rough.inward().filter(|_| count == 1) {
+                Some(inward) => {
+                    debug_assert_eq!(
+                        inward,
+                        volume(positions.points(), ring_faces(&link_start, &link)) < 0.0,
+                        "{rough:?}"
+                    );
+                    if inward {
+                        reverse_rings(&link_start, &mut link);
+                    }
+                }
+                None => orient_outward_rings(positions.points(), &link_start, &mut link),
+            }
             out.push(Surface {
                 global,
                 positions,
@@ -1172,6 +1240,13 @@ fn volume_of(positions: impl Coords, faces: impl Iterator<Item = [u32; 3]>) -> f
         .sum()
 }
 
+/// Six times the signed volume of the tetrahedron of the origin and the face `(a, b, c)`.
+#[inline(always)]
+fn triple(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+        + a[2] * (b[0] * c[1] - b[1] * c[0])
+}
+
 /// Reverses every ring from the same first neighbour (the surface's faces all flip).
 fn reverse_rings(link_start: &[u32], link: &mut [u32]) {
     for v in 0..link_start.len() - 1 {
@@ -1539,6 +1614,37 @@ mod tests {
             let back = Surface::extract_all_closed_owned(m.clone(), dir).unwrap_err();
             assert_eq!(*back, m);
         }
+    }
+
+    #[test]
+    fn the_rough_volume_decides_only_when_it_is_certain() {
+        // Inward (every face flipped), one component: the rough sum decides, and outward it
+        // is after all.
+        let mut mesh = tetra();
+        mesh.triangles = vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]].into();
+        for t in mesh.triangles.iter_mut() {
+            t.swap(1, 2);
+        }
+        let s = Surface::extract_all(&mesh, "t".as_ref(), [0.3, 0.5, 0.8]).unwrap();
+        assert!(volume(s[0].positions.points(), s[0].faces()) > 0.0);
+        // Far from the origin, a tiny volume is lost in the roundings: no decision.
+        let mut far = Rough::new();
+        let o = 1e9;
+        let p = [
+            [o, o, o],
+            [o + 1e-6, o, o],
+            [o, o + 1e-6, o],
+            [o, o, o + 1e-6],
+        ];
+        for t in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
+            far.add(t.map(|v: usize| p[v]));
+        }
+        assert_eq!(far.inward(), None, "{far:?}");
+        let mut near = Rough::new();
+        for t in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
+            near.add(t.map(|v: usize| p[v].map(|x| x - o)));
+        }
+        assert_eq!(near.inward(), Some(false), "{near:?}");
     }
 
     #[test]
