@@ -595,6 +595,39 @@ impl<T: Pod> Array<T> {
         self.truncate(0);
     }
 
+    /// The storage of this array, reused for `len` records of another type whose values are
+    /// whatever bytes were there: for a caller that writes every record before it reads it,
+    /// and would otherwise fault in fresh memory (about 0.3 s a GiB) while this array's is
+    /// freed. A mapped array of room enough is reused; otherwise the result is a new zeroed
+    /// array.
+    pub fn recast<U: Pod>(mut self, len: usize) -> Array<U> {
+        let bytes = byte_len::<U>(len);
+        let store = self.store.clone();
+        match std::mem::replace(&mut self.data, Data::Heap(Vec::new())) {
+            Data::Anon(map) if map.len() as u64 >= bytes && std::mem::size_of::<U>() > 0 => Array {
+                data: Data::Anon(map),
+                len,
+                charged: std::mem::take(&mut self.charged),
+                store,
+            },
+            Data::File { file, map }
+                if map.len() as u64 >= bytes && std::mem::size_of::<U>() > 0 =>
+            {
+                Array {
+                    data: Data::File { file, map },
+                    len,
+                    charged: std::mem::take(&mut self.charged),
+                    store,
+                }
+            }
+            data => {
+                self.data = data;
+                drop(self);
+                store.zeroed(len)
+            }
+        }
+    }
+
     /// The records as a heap vector (a copy when they are spilled).
     pub fn into_vec(mut self) -> Vec<T> {
         match std::mem::replace(&mut self.data, Data::Heap(Vec::new())) {
@@ -717,6 +750,22 @@ impl<'a, T: Pod> IntoIterator for &'a Array<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn recast_reuses_mapped_storage_and_keeps_the_accounts() {
+        // Spilled, mapped on the heap share, and a small heap vector.
+        for store in [Store::bounded(1 << 10, None).unwrap(), Store::in_memory()] {
+            let a: Array<[u32; 3]> = store.filled(1 << 20, [1, 2, 3]);
+            let b: Array<u32> = a.recast(3 << 20);
+            assert_eq!(b.len(), 3 << 20);
+            assert_eq!(&b[..3], &[1, 2, 3]);
+            let c: Array<u64> = store.filled(4, 9).recast(6);
+            assert_eq!(&c[..], &[0; 6]);
+            drop((b, c));
+            assert_eq!(store.0.heap_used.load(Ordering::Relaxed), 0);
+            assert_eq!(store.0.spilled_now.load(Ordering::Relaxed), 0);
+        }
+    }
 
     #[test]
     fn spills_past_the_heap_share_and_reads_back_the_same() {

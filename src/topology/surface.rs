@@ -470,7 +470,8 @@ fn degrees(store: &Store, nv: usize, triangles: &[[u32; 3]]) -> Array<u32> {
 
 /// The volume enclosed by all the proper faces (six times over), summed in input order, and
 /// the sum of the magnitudes of its products, which bounds the rounding errors: the sum over
-/// the faces of the rings ([`ring_volume`]'s order, the one that decides the orientation)
+/// the faces of the rings ([`orient_outward_rings`]'s order, the one that decides the
+/// orientation)
 /// differs from this one by less than [`Rough::bound`], so beyond it both have the same sign.
 #[derive(Debug, Clone, Copy)]
 struct Rough {
@@ -684,9 +685,9 @@ fn extract_consistent_with(
     // Faces in sweep positions, bucketed by the block of their lowest vertex. Owned
     // triangles are mapped in place by the pass that counts the buckets (so that the scatter
     // reads no `rank` again), then scattered with their input positions alongside, and
-    // freed: from there on the extraction holds 16 bytes a face of them instead of 24 (the
-    // input triangles and the bucketed faces), and on failure the input comes back from
-    // the two. Their degenerate faces (left in input ids) go to a last bucket of their own.
+    // spent (their memory takes the rings): from there on the extraction holds 16 bytes a
+    // face of them instead of 24 (the input triangles and the bucketed faces), and on
+    // failure the input comes back from the two. Their degenerate faces (left in input ids) go to a last bucket of their own.
     const BLOCK: u32 = 14;
     let nblocks = (n >> BLOCK) + 1;
     let block = |s: &[u32; 3]| (s[0].min(s[1]).min(s[2]) >> BLOCK) as usize;
@@ -697,7 +698,7 @@ fn extract_consistent_with(
     // face's vertices are near each other in memory, and the exact sum over the rings (a pass
     // of 0.13 s on 21.87M triangles) is then needed only for a volume too close to zero.
     let mut rough = Rough::new();
-    let (mut faces, perm, rank) = {
+    let (mut faces, owned, rank) = {
         let r: &[u32] = &rank;
         let swept = |t: &[u32; 3]| t.map(|v| r[v as usize]);
         let count = |bounds: &mut [usize], reach: &mut [u32], s: &[u32; 3]| {
@@ -749,11 +750,17 @@ fn extract_consistent_with(
                     from[*at] = i as u32;
                     *at += 1;
                 }
-                (faces, Some(perm), None)
+                (faces, Some((perm, t)), None)
             }
         }
     };
     let mapped = bounds[nblocks];
+    // The spent input triangles' memory takes the rings (as large: 3 ids a face), which
+    // spares faulting in a fresh array.
+    let (perm, spent) = match owned {
+        Some((perm, t)) => (Some(perm), Some(t)),
+        None => (None, None),
+    };
 
     // (from, to) successor pairs per vertex, from << 32 | to: face (a, b, c) says that
     // around a, b is followed by c. Then chained into rings, block by block: once the faces
@@ -780,7 +787,11 @@ fn extract_consistent_with(
         (half_edges, usize::MAX)
     };
     let mut pairs: Array<u64> = store.zeroed(cap);
-    let mut link: Array<u32> = store.zeroed(half_edges);
+    // Every ring is written before it is read (a failed one is not read at all).
+    let mut link: Array<u32> = match spent {
+        Some(t) => t.recast(half_edges),
+        None => store.zeroed(half_edges),
+    };
     // The degrees are spent: their array holds the fill positions.
     let mut fill = degree;
     fill.truncate(n);
