@@ -170,9 +170,10 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     let mesh = hantun::input::read_mesh(file)?;
     let f = mesh.triangles.len() as f64;
     lap("read", f);
-    // The CLI's path (pipeline::find_loops_owned): narrowed positions, the triangles
-    // bucketed in place, the components out of the surface extraction (a separate
-    // union-find only when the mesh needs the general path).
+    // The CLI's path (pipeline::find_loops_owned, less its count of degenerate faces):
+    // narrowed positions, the triangles mapped in place and spent, the components out of
+    // the surface extraction (a separate union-find only when the mesh needs the general
+    // path).
     let dir = reeb::DEFAULT_DIRECTION;
     let surface = match topology::surface::Surface::extract_all_closed_owned(mesh, dir) {
         Ok(s) => s,
