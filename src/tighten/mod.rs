@@ -251,7 +251,8 @@ fn seal_penalty(s: &Surface, u: usize, v: usize) -> f64 {
 }
 
 /// One vertex the tree has reached.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
 struct Node {
     dist: f64,
     parent: u32,
@@ -269,24 +270,26 @@ struct Node {
 ///
 /// The only per-vertex array is `at`, 4 bytes per vertex from the surface's store; what a
 /// vertex of the tree needs (its distance, parent, settling order and classes) lives in
-/// `nodes`, 24 bytes per vertex reached, and the classes of the tree paths (`8 * (words +
-/// pwords)` bytes each) once per settled vertex whose parent edge has a non-zero class,
-/// shared down the tree otherwise. So a tree's memory follows its radius, not the mesh:
+/// `nodes`, 24 bytes per vertex reached (and 4 in `settled`), and the classes of the tree
+/// paths (`8 * (words + pwords)` bytes each) once per settled vertex whose parent edge has a
+/// non-zero class, shared down the tree otherwise. So a tree's memory follows its radius, not the mesh:
 /// two threads' trees on a 1M-vertex mesh cost 8 bytes per vertex instead of 40, and a
 /// ball of 90K vertices on the genus-176 lattice 2.5 MB instead of 9 MB.
 struct Scratch {
     /// Index in `nodes` of each vertex reached (`u32::MAX`: not reached).
     at: Array<u32>,
     /// The root first; the vertex of any other is the far end of its [`Node::edge`] (so no
-    /// list of the vertices reached is kept for the reset).
-    nodes: Vec<Node>,
+    /// list of the vertices reached is kept for the reset). A store array, as are the
+    /// others: a ball reaches up to 2.8M vertices on the 21.87M-triangle lattice, 67 MB a
+    /// thread that spills under a budget instead of staying on the heap.
+    nodes: Array<Node>,
     root: u32,
     /// Full classes of tree paths, by [`Node::cls`] (a store array: a ball of millions of
     /// vertices on a huge mesh spills rather than exhausting the budget).
     class: Array<u64>,
     /// Projected classes of tree paths, by [`Node::cls`].
     proj: Array<u64>,
-    settled: Vec<u32>,
+    settled: Array<u32>,
 }
 
 const UNSEEN: u32 = u32::MAX;
@@ -296,11 +299,11 @@ impl Scratch {
         let (store, n) = (s.store(), s.vertex_count());
         Scratch {
             at: store.filled(n, UNSEEN),
-            nodes: Vec::new(),
+            nodes: store.with_capacity(0),
             root: UNSEEN,
             class: store.with_capacity(0),
             proj: store.with_capacity(0),
-            settled: Vec::new(),
+            settled: store.with_capacity(0),
         }
     }
 
