@@ -501,6 +501,12 @@ fn candidates(
             if nv.slot == UNSEEN || nv.parent == u {
                 continue;
             }
+            // Both tree paths of one class across an edge of class zero (most pairs): the
+            // loop is null, known before its length is measured.
+            let row = ann.row(h);
+            if su == nv.cls as usize && row.is_none() {
+                continue;
+            }
             let length = du
                 + distance(positions.get(ui), positions.get(vi))
                 + seal_penalty(s, ui, vi)
@@ -511,7 +517,7 @@ fn candidates(
             let e = h;
             let sv = nv.cls as usize;
             // In the span iff the projection vanishes.
-            let pe = |k: usize| ann.row(e).map_or(0, |r| pedge[r * pw + k]);
+            let pe = |k: usize| row.map_or(0, |r| pedge[r * pw + k]);
             if (0..pw).any(|k| t.proj[su * pw + k] ^ t.proj[sv * pw + k] ^ pe(k) != 0) {
                 continue;
             }
