@@ -272,9 +272,9 @@ struct Node {
 /// vertex of the tree needs (its distance, parent, settling order and classes) lives in
 /// `nodes`, 24 bytes per vertex reached (and 4 in `settled`), and the classes of the tree
 /// paths (`8 * (words + pwords)` bytes each) once per settled vertex whose parent edge has a
-/// non-zero class, shared down the tree otherwise. So a tree's memory follows its radius, not the mesh:
-/// two threads' trees on a 1M-vertex mesh cost 8 bytes per vertex instead of 40, and a
-/// ball of 90K vertices on the genus-176 lattice 2.5 MB instead of 9 MB.
+/// non-zero class, shared down the tree otherwise. So a tree's memory follows its radius,
+/// not the mesh: two threads' trees on a 1M-vertex mesh cost 8 bytes per vertex instead of
+/// 40, and a ball of 90K vertices on the genus-176 lattice 2.5 MB instead of 9 MB.
 struct Scratch {
     /// Index in `nodes` of each vertex reached (`u32::MAX`: not reached).
     at: Array<u32>,
