@@ -427,19 +427,36 @@ impl<'a, E: Endian> Binary<'a, E> {
             };
             let (ox, oy, oz) = (offset(ix), offset(iy), offset(iz));
             let body = &self.bytes[start..start + span];
-            let positions: Array<[f64; 3]> = if stride == 0 {
-                self.store.with_capacity(0)
-            } else {
+            let floats = [&tx, &ty_, &tz].iter().all(|t| **t == ScalarType::Float);
+            let checked: Option<Array<[f64; 3]>> = if stride == 0 {
+                Some(self.store.with_capacity(0))
+            } else if floats {
+                // The layout of scans (three `float`s): decoded without a per-value type
+                // dispatch, each record checked as it is read, which spares a pass over the
+                // decoded array. `None` sends a file with a coordinate that is not finite to
+                // the general loop below, which names it.
                 let decode = |r: &[u8]| {
-                    Some([
-                        read_real::<E>(&tx, &r[ox..]),
-                        read_real::<E>(&ty_, &r[oy..]),
-                        read_real::<E>(&tz, &r[oz..]),
-                    ])
+                    let c = |o: usize| f32::from_bits(E::u32(r[o..o + 4].try_into().unwrap()));
+                    let p = [c(ox), c(oy), c(oz)];
+                    p.iter().all(|x| x.is_finite()).then(|| p.map(f64::from))
                 };
                 decode_strided(self.store, body, stride, decode)
-                    .expect("vertex records always decode")
+            } else {
+                None
             };
+            if let Some(positions) = checked {
+                self.pos += span;
+                return Ok(positions);
+            }
+            let decode = |r: &[u8]| {
+                Some([
+                    read_real::<E>(&tx, &r[ox..]),
+                    read_real::<E>(&ty_, &r[oy..]),
+                    read_real::<E>(&tz, &r[oz..]),
+                ])
+            };
+            let positions = decode_strided(self.store, body, stride, decode)
+                .expect("vertex records always decode");
             self.pos += span;
             if let Some(i) = positions
                 .iter()

@@ -609,7 +609,13 @@ fn extract_consistent_with(
     });
     let height = |p: [f64; 3]| height_along(p, direction);
     let mut order: Array<u32> = store.zeroed(n);
-    let mut rank: Array<u32> = store.filled(nv, u32::MAX);
+    // Every vertex has a sweep position when every vertex has a face: then every entry is
+    // written, and the fill is spared.
+    let mut rank: Array<u32> = if n == nv {
+        store.zeroed(nv)
+    } else {
+        store.filled(nv, u32::MAX)
+    };
     let mut link_start: Array<u32> = store.zeroed(n + 1);
     {
         let (order, rank, start): (&mut [u32], &mut [u32], &mut [u32]) =

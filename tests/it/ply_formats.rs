@@ -168,6 +168,13 @@ fn nan_coordinate_is_refused() {
     let e = input_error(&bytes);
     assert_eq!(e.element.to_string(), "vertex 5");
     assert!(e.reason.contains("finite"), "{}", e.reason);
+    // An infinity, later in the file (the fast decoder of float records checks each one).
+    let mut bytes = le_plain();
+    let at = body_start(&bytes) + 17 * 12 + 8;
+    bytes[at..at + 4].copy_from_slice(&f32::NEG_INFINITY.to_le_bytes());
+    let e = input_error(&bytes);
+    assert_eq!(e.element.to_string(), "vertex 17");
+    assert!(e.reason.contains("finite"), "{}", e.reason);
 }
 
 #[test]
