@@ -41,6 +41,10 @@ enum Command {
         #[arg(long)]
         reeb_only: bool,
     },
+    /// Measure the machine itself: memory copy bandwidth, the latency of dependent random
+    /// loads, and an integer loop that touches no memory. On a shared or virtual machine these
+    /// drift; run it beside the other commands to tell the code's speed from the host's.
+    Probe,
 }
 
 /// A field of /proc/self/status in bytes (Linux); 0 where unavailable.
@@ -87,6 +91,10 @@ fn main() -> ExitCode {
         Command::Read { file, repeat } => read(&file, repeat),
         Command::Info { file } => info(&file),
         Command::Loops { file, reeb_only } => loops(&file, reeb_only),
+        Command::Probe => {
+            probe();
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -272,4 +280,57 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     }
     println!("peak resident: {:.0} MiB", mib(status_bytes("VmHWM:")));
     Ok(())
+}
+
+/// `hantun-bench probe`: three figures of the host, each a few hundred milliseconds.
+fn probe() {
+    const BYTES: usize = 256 << 20;
+    // Copy: 4 copies of 256 MiB, counting the bytes read and written.
+    let src = vec![1u8; BYTES];
+    let mut dst = vec![2u8; BYTES];
+    let t = Instant::now();
+    for i in 0..4 {
+        std::hint::black_box(&mut dst).copy_from_slice(std::hint::black_box(&src));
+        dst[i] ^= 1;
+    }
+    let copy = 4.0 * 2.0 * BYTES as f64 / t.elapsed().as_secs_f64() / 1e9;
+    std::hint::black_box(&dst);
+    drop((src, dst));
+    // Latency: a walk over one random cycle through 32M slots (256 MiB), each load
+    // depending on the one before.
+    let n = BYTES / 8;
+    let mut next: Vec<u64> = (0..n as u64).collect();
+    let mut x = 0x9E37_79B9_7F4A_7C15u64;
+    let mut step = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    // Sattolo's shuffle: a single cycle through every slot.
+    for i in (1..n).rev() {
+        let j = (step() % i as u64) as usize;
+        next.swap(i, j);
+    }
+    let hops = 2_000_000;
+    let t = Instant::now();
+    let mut at = 0u64;
+    for _ in 0..hops {
+        at = next[at as usize];
+    }
+    let chase = t.elapsed().as_secs_f64() / hops as f64 * 1e9;
+    std::hint::black_box(at);
+    drop(next);
+    // Integer loop: 300M steps of a recurrence in registers (a shift, an exclusive or and a
+    // multiplication, each step waiting on the one before; the shift keeps the compiler from
+    // folding steps together as it would those of an affine map).
+    let t = Instant::now();
+    let mut h = 1u64;
+    for _ in 0..300_000_000u64 {
+        h ^= h >> 29;
+        h = h.wrapping_mul(6_364_136_223_846_793_005);
+    }
+    std::hint::black_box(h);
+    let int = t.elapsed().as_secs_f64();
+    println!("copy {copy:.1} GB/s  chase {chase:.0} ns  integer loop {int:.3} s");
 }
