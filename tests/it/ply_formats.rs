@@ -178,6 +178,29 @@ fn nan_coordinate_is_refused() {
 }
 
 #[test]
+fn a_non_finite_coordinate_deep_in_a_large_file_is_named() {
+    // More than a megabyte of vertex records, which decode in parallel chunks.
+    let n = 100_000u32;
+    let mut bytes = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    .into_bytes();
+    for i in 0..n {
+        let x = if i == 77_777 { f32::INFINITY } else { i as f32 };
+        for c in [x, 0.5, -0.25] {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    bytes.push(3);
+    for v in [0i32, 1, 2] {
+        bytes.extend_from_slice(&v.to_le_bytes());
+    }
+    let e = input_error(&bytes);
+    assert_eq!(e.element.to_string(), "vertex 77777");
+    assert!(e.reason.contains("finite"), "{}", e.reason);
+}
+
+#[test]
 fn a_header_that_lies_about_counts_allocates_nothing_and_fails() {
     let bytes = le_plain();
     let text = String::from_utf8_lossy(&bytes[..body_start(&bytes)])
