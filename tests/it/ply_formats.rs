@@ -162,19 +162,16 @@ fn out_of_range_corner_is_named() {
 
 #[test]
 fn nan_coordinate_is_refused() {
-    let mut bytes = le_plain();
-    let at = body_start(&bytes) + 5 * 12 + 4;
-    bytes[at..at + 4].copy_from_slice(&f32::NAN.to_le_bytes());
-    let e = input_error(&bytes);
-    assert_eq!(e.element.to_string(), "vertex 5");
-    assert!(e.reason.contains("finite"), "{}", e.reason);
-    // An infinity, later in the file (the fast decoder of float records checks each one).
-    let mut bytes = le_plain();
-    let at = body_start(&bytes) + 17 * 12 + 8;
-    bytes[at..at + 4].copy_from_slice(&f32::NEG_INFINITY.to_le_bytes());
-    let e = input_error(&bytes);
-    assert_eq!(e.element.to_string(), "vertex 17");
-    assert!(e.reason.contains("finite"), "{}", e.reason);
+    // A NaN, and an infinity later in the file (the fast decoder of float records checks
+    // each one as it reads it).
+    for (vertex, axis, value) in [(5, 1, f32::NAN), (17, 2, f32::NEG_INFINITY)] {
+        let mut bytes = le_plain();
+        let at = body_start(&bytes) + vertex * 12 + axis * 4;
+        bytes[at..at + 4].copy_from_slice(&value.to_le_bytes());
+        let e = input_error(&bytes);
+        assert_eq!(e.element.to_string(), format!("vertex {vertex}"));
+        assert!(e.reason.contains("finite"), "{}", e.reason);
+    }
 }
 
 #[test]
