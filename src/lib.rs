@@ -74,4 +74,4 @@ pub mod topology;
 pub mod verify;
 
 pub use error::{Error, Result};
-pub use mesh::Mesh;
+pub use mesh::{CompactMesh, Mesh};

@@ -55,6 +55,62 @@ impl Mesh {
     }
 }
 
+/// A mesh whose positions are kept in the precision they carry ([`Positions`]): what
+/// [`crate::input::read_compact`] gives and what [`crate::pipeline::find_loops_owned`]
+/// spends. A PLY of `float` coordinates (what scanners write) is decoded straight into
+/// single precision: 12 bytes a vertex instead of 24, and no later pass over the vertices to
+/// narrow them (0.15 s of the Reeb stage on 10.9M vertices). The values are the file's
+/// exactly, so results are the same bytes as from a [`Mesh`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompactMesh {
+    /// Vertex positions, in the order of the input file; single precision whenever every
+    /// coordinate is a 32-bit float exactly (the conversions from [`Mesh`] and the readers
+    /// see to that; a double array of such values is only larger, not wrong).
+    pub positions: Positions,
+    /// As [`Mesh::triangles`].
+    pub triangles: Array<[VertexId; 3]>,
+    /// As [`Mesh::polygons`].
+    pub polygons: u64,
+}
+
+impl CompactMesh {
+    /// The number of vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// The mesh with its positions in double precision (exact).
+    pub fn into_mesh(self) -> Mesh {
+        Mesh {
+            positions: self.positions.into_double(),
+            triangles: self.triangles,
+            polygons: self.polygons,
+        }
+    }
+}
+
+impl CompactMesh {
+    /// `mesh` as it is, its positions kept in double precision.
+    pub(crate) fn from_double(mesh: Mesh) -> CompactMesh {
+        CompactMesh {
+            positions: Positions::Double(mesh.positions),
+            triangles: mesh.triangles,
+            polygons: mesh.polygons,
+        }
+    }
+}
+
+impl From<Mesh> for CompactMesh {
+    /// Narrows the positions where that is exact ([`Positions::narrow`]).
+    fn from(mesh: Mesh) -> CompactMesh {
+        CompactMesh {
+            positions: Positions::narrow(mesh.positions),
+            triangles: mesh.triangles,
+            polygons: mesh.polygons,
+        }
+    }
+}
+
 /// Vertex positions kept in the precision they carry: single when every coordinate is a
 /// 32-bit float exactly (a PLY of `float` properties, as scanners write), double otherwise.
 ///

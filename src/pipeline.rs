@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::loops::{self, classify, walk};
-use crate::mesh::Mesh;
+use crate::mesh::{CompactMesh, Mesh};
 use crate::output::{ComponentReport, HoleReport, InputSummary, Loop, LoopsFile, FORMAT};
 use crate::progress::{Observer, Phase, Silent};
 use crate::reeb::{self, sweep};
@@ -106,18 +106,20 @@ pub fn find_loops_observed(
 /// [`find_loops_observed`] on a mesh it owns: the mesh is dropped as soon as the surfaces
 /// are extracted (they hold their own positions), which saves its positions and
 /// triangles, about 48 bytes per vertex, for the rest of the run. Positions that are single
-/// precision floats exactly (a PLY of floats) are narrowed before the extraction, which
-/// takes 12 bytes per vertex off its peak; the result is the same (see
-/// [`crate::mesh::Positions`]).
+/// precision floats exactly (a PLY of floats) are kept in single precision, which takes 12
+/// bytes per vertex off the extraction's peak; the result is the same (see
+/// [`crate::mesh::Positions`]). A [`Mesh`] is narrowed first (a pass); a [`CompactMesh`]
+/// from [`crate::input::read_compact`] already is.
 ///
 /// # Errors
 /// As [`find_loops`].
 pub fn find_loops_owned(
-    mesh: Mesh,
+    mesh: impl Into<CompactMesh>,
     path: &Path,
     options: &LoopOptions,
     observer: &dyn Observer,
 ) -> Result<LoopsFile> {
+    let mesh: CompactMesh = mesh.into();
     let dir = direction(options)?;
     let (vertices, faces) = (mesh.positions.len() as u64, mesh.triangles.len() as u64);
     observer.begin(Phase::Surface, faces);

@@ -286,13 +286,17 @@ pub enum SelfIntersectionPolicy {
 /// intersects itself and the policy is `warn`, an input error when it is `error`.
 fn check_self_intersections(
     path: &Path,
-    mesh: &hantun::Mesh,
+    mesh: &hantun::CompactMesh,
     policy: SelfIntersectionPolicy,
 ) -> Result<Option<String>, Failure> {
     if policy == SelfIntersectionPolicy::Ignore {
         return Ok(None);
     }
-    let x = topology::intersect::self_intersections(mesh);
+    let x = topology::intersect::self_intersections_of(
+        mesh.positions.points(),
+        &mesh.triangles,
+        mesh.positions.store(),
+    );
     let (Some([a, b]), Some(shared)) = (x.first_pair, x.first_pair_shared_vertices) else {
         return Ok(None);
     };
@@ -429,9 +433,14 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     let bars = !args.quiet && io::stderr().is_terminal();
     let monitor = monitor::Monitor::new(bars, args.stats);
     monitor.begin(Phase::Read, 0);
-    let (mut mesh, read) = input::read(&args.mesh, args.format.map(Format::from), &store)?;
+    // Float coordinates are read in single precision (exactly), which the Reeb stage reads
+    // faster and holds in half the memory; what needs double precision widens them.
+    let (mut mesh, read) = input::read_compact(&args.mesh, args.format.map(Format::from), &store)?;
     let welded = if args.weld {
-        topology::weld(&mut mesh)
+        let mut wide = mesh.into_mesh();
+        let welded = topology::weld(&mut wide);
+        mesh = wide.into();
+        welded
     } else {
         0
     };
@@ -453,10 +462,13 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     };
     // The OBJ and PLY views are drawn over the input mesh: only then is it kept to the end.
     let (mut result, mesh) = match args.obj.is_some() || args.ply.is_some() {
-        true => (
-            hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)?,
-            Some(mesh),
-        ),
+        true => {
+            let mesh = mesh.into_mesh();
+            (
+                hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)?,
+                Some(mesh),
+            )
+        }
         false => (
             hantun::pipeline::find_loops_owned(mesh, &args.mesh, &options, &monitor)?,
             None,

@@ -17,7 +17,7 @@ use std::io::Read as _;
 use std::path::Path;
 
 use crate::error::{Element, Error, Position, Result};
-use crate::mesh::Mesh;
+use crate::mesh::{CompactMesh, Mesh, Positions};
 use crate::storage::{Bytes, Store};
 
 /// The input formats this crate reads.
@@ -114,30 +114,75 @@ pub struct ReadReport {
 /// # Errors
 /// As [`read_mesh`].
 pub fn read(path: &Path, format: Option<Format>, store: &Store) -> Result<(Mesh, ReadReport)> {
+    read_as(path, format, store, false).map(|(mesh, report)| (mesh.into_mesh(), report))
+}
+
+/// [`read`] with the positions in the precision they carry ([`CompactMesh`]): a binary PLY
+/// of `float` coordinates is decoded straight into single precision, other input narrowed
+/// where that is exact. The values are the same as [`read`]'s.
+///
+/// # Errors
+/// As [`read_mesh`].
+///
+/// # Example
+/// ```
+/// use hantun::mesh::Positions;
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("tetra.off");
+/// std::fs::write(&path, "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 0.5\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n").unwrap();
+/// let (mesh, _) = hantun::input::read_compact(&path, None, &hantun::storage::Store::in_memory())?;
+/// assert!(matches!(mesh.positions, Positions::Single(_)));
+/// assert_eq!(mesh.positions.get(3), [0.0, 0.0, 0.5]);
+/// # Ok::<(), hantun::Error>(())
+/// ```
+pub fn read_compact(
+    path: &Path,
+    format: Option<Format>,
+    store: &Store,
+) -> Result<(CompactMesh, ReadReport)> {
+    read_as(path, format, store, true)
+}
+
+fn read_as(
+    path: &Path,
+    format: Option<Format>,
+    store: &Store,
+    narrow: bool,
+) -> Result<(CompactMesh, ReadReport)> {
     let bytes = if path.as_os_str() == "-" {
         Bytes::stdin()?
     } else {
         Bytes::open(path)?
     };
-    read_bytes_report(&bytes, path, format, store)
+    read_bytes_report(&bytes, path, format, store, narrow)
 }
 
 /// Decodes `bytes`, decompressing them first when they are gzip data (the magic bytes, or a
-/// `.gz` name).
+/// `.gz` name); positions narrowed where exact when `narrow` says so.
 fn read_bytes_report(
     bytes: &[u8],
     path: &Path,
     format: Option<Format>,
     store: &Store,
-) -> Result<(Mesh, ReadReport)> {
+    narrow: bool,
+) -> Result<(CompactMesh, ReadReport)> {
     let gz_name = path.to_string_lossy().to_ascii_lowercase().ends_with(".gz");
-    if gz_name || bytes.starts_with(&[0x1f, 0x8b]) {
+    let (mut mesh, report) = if gz_name || bytes.starts_with(&[0x1f, 0x8b]) {
         let plain = gunzip(bytes, path, store)?;
-        let (mesh, mut report) = decode(&plain, path, format, store)?;
+        let (mesh, mut report) = decode(&plain, path, format, store, narrow)?;
         report.compressed = true;
-        return Ok((mesh, report));
+        (mesh, report)
+    } else {
+        decode(bytes, path, format, store, narrow)?
+    };
+    if narrow {
+        if let Positions::Double(p) = mesh.positions {
+            // What was read in double precision (text formats, STL, PLY of other types)
+            // is narrowed after the read: a pass, where exact.
+            mesh.positions = Positions::narrow(p);
+        }
     }
-    decode(bytes, path, format, store)
+    Ok((mesh, report))
 }
 
 /// Decompresses gzip data: into a spill file of the store's work directory in a bounded run
@@ -175,7 +220,8 @@ fn decode(
     path: &Path,
     format: Option<Format>,
     store: &Store,
-) -> Result<(Mesh, ReadReport)> {
+    narrow: bool,
+) -> Result<(CompactMesh, ReadReport)> {
     if bytes.is_empty() {
         return Err(Error::input(
             path,
@@ -219,7 +265,7 @@ fn decode(
         notes: Vec::new(),
     };
     let mesh = match format {
-        Format::Ply => ply::parse(bytes, path, store)?,
+        Format::Ply => return Ok((ply::parse_as(bytes, path, store, narrow)?, report)),
         Format::Off => off::parse(bytes, path, store)?,
         Format::Obj => obj::parse(bytes, path, store)?,
         Format::Stl => {
@@ -231,7 +277,7 @@ fn decode(
             mesh
         }
     };
-    Ok((mesh, report))
+    Ok((CompactMesh::from_double(mesh), report))
 }
 
 /// Reads the mesh in `path` (`-` for standard input), in the format its content shows.
@@ -300,5 +346,5 @@ pub fn read_bytes_in(
     format: Option<Format>,
     store: &Store,
 ) -> Result<Mesh> {
-    read_bytes_report(bytes, path, format, store).map(|(mesh, _)| mesh)
+    read_bytes_report(bytes, path, format, store, false).map(|(mesh, _)| mesh.into_mesh())
 }

@@ -23,7 +23,7 @@ use ply_rs::ply::{
 };
 
 use crate::error::{Element, Error, Position, Result};
-use crate::mesh::{Mesh, VertexId};
+use crate::mesh::{CompactMesh, Mesh, Positions, VertexId};
 use crate::storage::{Array, Store};
 
 /// Bodies at least this large are decoded by all threads (rayon keeps the order).
@@ -112,6 +112,21 @@ const FACE_LIST_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
 
 /// Reads a PLY file from its bytes. `path` names the file in error messages.
 pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
+    parse_as(bytes, path, store, false).map(CompactMesh::into_mesh)
+}
+
+/// [`parse`] with the positions of binary `float` records decoded straight into single
+/// precision (the others in double, as [`parse`] does).
+pub fn parse_compact(bytes: &[u8], path: &Path, store: &Store) -> Result<CompactMesh> {
+    parse_as(bytes, path, store, true)
+}
+
+pub(crate) fn parse_as(
+    bytes: &[u8],
+    path: &Path,
+    store: &Store,
+    narrow: bool,
+) -> Result<CompactMesh> {
     let mut reader = Reader::new(Cursor::new(bytes));
     let parser = Parser::<AsciiRecord>::new();
     let header = parser.read_header(&mut reader).map_err(|e| {
@@ -135,9 +150,14 @@ pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
             header_lines,
             path,
             store,
-        ),
-        Encoding::BinaryLittleEndian => Binary::<Le>::new(bytes, body, &layout, path, store).read(),
-        Encoding::BinaryBigEndian => Binary::<Be>::new(bytes, body, &layout, path, store).read(),
+        )
+        .map(CompactMesh::from_double),
+        Encoding::BinaryLittleEndian => {
+            Binary::<Le>::new(bytes, body, &layout, path, store, narrow).read()
+        }
+        Encoding::BinaryBigEndian => {
+            Binary::<Be>::new(bytes, body, &layout, path, store, narrow).read()
+        }
     }
 }
 
@@ -320,6 +340,8 @@ struct Binary<'a, E> {
     layout: &'a Layout,
     path: &'a Path,
     store: &'a Store,
+    /// Whether `float` coordinates are kept in single precision.
+    narrow: bool,
     _endian: std::marker::PhantomData<E>,
 }
 
@@ -330,6 +352,7 @@ impl<'a, E: Endian> Binary<'a, E> {
         layout: &'a Layout,
         path: &'a Path,
         store: &'a Store,
+        narrow: bool,
     ) -> Self {
         Binary {
             bytes,
@@ -337,6 +360,7 @@ impl<'a, E: Endian> Binary<'a, E> {
             layout,
             path,
             store,
+            narrow,
             _endian: std::marker::PhantomData,
         }
     }
@@ -365,19 +389,25 @@ impl<'a, E: Endian> Binary<'a, E> {
         )
     }
 
-    fn read(mut self) -> Result<Mesh> {
+    fn read(mut self) -> Result<CompactMesh> {
+        // The faces go into a mesh of no positions: those are kept apart, in their precision.
         let mut mesh = Mesh::new_in(self.store);
+        let mut positions = Positions::Double(self.store.with_capacity(0));
         let layout = self.layout;
         for (i, el) in layout.elements.iter().enumerate() {
             if i == layout.vertex {
-                mesh.positions = self.vertices(el)?;
+                positions = self.vertices(el)?;
             } else if Some(i) == layout.face {
                 self.faces(el, &mut mesh)?;
             } else {
                 self.skip(el)?;
             }
         }
-        Ok(mesh)
+        Ok(CompactMesh {
+            positions,
+            triangles: mesh.triangles,
+            polygons: mesh.polygons,
+        })
     }
 
     /// The fixed record size of an element whose properties are all scalars.
@@ -403,7 +433,7 @@ impl<'a, E: Endian> Binary<'a, E> {
         }
     }
 
-    fn vertices(&mut self, el: &ElementLayout) -> Result<Array<[f64; 3]>> {
+    fn vertices(&mut self, el: &ElementLayout) -> Result<Positions> {
         checked_u32(el.count, "vertices", self.path)?;
         let [ix, iy, iz] = self.layout.xyz;
         let ty = |i: usize| match &el.props[i] {
@@ -428,19 +458,27 @@ impl<'a, E: Endian> Binary<'a, E> {
             let (ox, oy, oz) = (offset(ix), offset(iy), offset(iz));
             let body = &self.bytes[start..start + span];
             let floats = [&tx, &ty_, &tz].iter().all(|t| **t == ScalarType::Float);
-            let checked: Option<Array<[f64; 3]>> = if stride == 0 {
-                Some(self.store.with_capacity(0))
+            let checked: Option<Positions> = if stride == 0 {
+                Some(Positions::Double(self.store.with_capacity(0)))
             } else if floats {
                 // The layout of scans (three `float`s): decoded without a per-value type
                 // dispatch, each record checked as it is read, which spares a pass over the
                 // decoded array. `None` sends a file with a coordinate that is not finite to
                 // the general loop below, which names it.
+                let c =
+                    |r: &[u8], o: usize| f32::from_bits(E::u32(r[o..o + 4].try_into().unwrap()));
                 let decode = |r: &[u8]| {
-                    let c = |o: usize| f32::from_bits(E::u32(r[o..o + 4].try_into().unwrap()));
-                    let p = [c(ox), c(oy), c(oz)];
-                    p.iter().all(|x| x.is_finite()).then(|| p.map(f64::from))
+                    let p = [c(r, ox), c(r, oy), c(r, oz)];
+                    p.iter().all(|x| x.is_finite()).then_some(p)
                 };
-                decode_strided(self.store, body, stride, decode)
+                if self.narrow {
+                    decode_strided(self.store, body, stride, decode).map(Positions::Single)
+                } else {
+                    decode_strided(self.store, body, stride, |r| {
+                        decode(r).map(|p| p.map(f64::from))
+                    })
+                    .map(Positions::Double)
+                }
             } else {
                 None
             };
@@ -469,7 +507,7 @@ impl<'a, E: Endian> Binary<'a, E> {
                     format!("coordinate is not a finite number: {:?}", positions[i]),
                 ));
             }
-            positions
+            Positions::Double(positions)
         } else {
             // Records with lists (rare for vertices): walk them one by one.
             let mut positions = self.store.with_capacity(self.capacity(el));
@@ -500,7 +538,7 @@ impl<'a, E: Endian> Binary<'a, E> {
                 }
                 positions.push(p);
             }
-            positions
+            Positions::Double(positions)
         };
         Ok(positions)
     }

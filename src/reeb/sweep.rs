@@ -143,14 +143,9 @@ pub fn run(
     let (link, link_start): (&[u32], &[u32]) = (&surface.link, &surface.link_start);
     let identity = order.iter().enumerate().all(|(i, &v)| v as usize == i);
     let entry_mask = if identity {
-        // Edges up to w are created from its lower neighbours, all within `span` below it.
-        let mut span = 0;
-        for v in 0..link_start.len() - 1 {
-            let ring = &link[link_start[v] as usize..link_start[v + 1] as usize];
-            let top = ring.iter().copied().fold(v as u32, u32::max);
-            span = span.max(top as usize - v);
-        }
-        let cap = (span + 1).next_power_of_two();
+        // Edges up to w are created from its lower neighbours, all within the span below it
+        // (measured by the extraction, or else a pass over the rings).
+        let cap = (surface.edge_span() as usize + 1).next_power_of_two();
         if cap < link_start.len() - 1 {
             cap - 1
         } else {

@@ -55,8 +55,8 @@ use rayon::prelude::*;
 use robust::{Coord, Coord3D};
 use serde::Serialize;
 
-use crate::mesh::{Mesh, VertexId};
-use crate::storage::Array;
+use crate::mesh::{Mesh, Points, VertexId};
+use crate::storage::{Array, Store};
 
 /// Triangles per leaf of the hierarchy.
 pub const LEAF: usize = 8;
@@ -108,13 +108,24 @@ pub fn describe_shared(shared: u8) -> &'static str {
 /// See the [module documentation](self): O(F log F) time for meshes of evenly sized
 /// triangles, at most 20 bytes per triangle at once, from the mesh's store.
 pub fn self_intersections(mesh: &Mesh) -> SelfIntersections {
-    let positions: &[[f64; 3]] = &mesh.positions;
-    let triangles: &[[VertexId; 3]] = &mesh.triangles;
-    let store = mesh.positions.store();
+    self_intersections_of(
+        (&mesh.positions).into(),
+        &mesh.triangles,
+        mesh.positions.store(),
+    )
+}
+
+/// [`self_intersections`] of the triangles over positions of either precision (a
+/// [`crate::CompactMesh`]'s), scratch arrays from `store`.
+pub fn self_intersections_of(
+    positions: Points,
+    triangles: &[[VertexId; 3]],
+    store: &Store,
+) -> SelfIntersections {
     let mut report = SelfIntersections::default();
 
     // Zero-area faces, and the box of the kept triangles for the Morton codes.
-    let corners = |t: &[VertexId; 3]| t.map(|v| positions[v as usize]);
+    let corners = |t: &[VertexId; 3]| t.map(|v| positions.get(v as usize));
     let (zero, first_zero) = triangles
         .par_iter()
         .enumerate()
@@ -124,12 +135,19 @@ pub fn self_intersections(mesh: &Mesh) -> SelfIntersections {
     report.zero_area_faces = zero;
     report.first_zero_area_face = (zero > 0).then_some(first_zero);
 
-    let Some(bounds) = positions.par_iter().map(|p| (*p, *p)).reduce_with(|a, b| {
-        (
-            [0, 1, 2].map(|k| a.0[k].min(b.0[k])),
-            [0, 1, 2].map(|k| a.1[k].max(b.1[k])),
-        )
-    }) else {
+    let Some(bounds) = (0..positions.len())
+        .into_par_iter()
+        .map(|i| {
+            let p = positions.get(i);
+            (p, p)
+        })
+        .reduce_with(|a, b| {
+            (
+                [0, 1, 2].map(|k| a.0[k].min(b.0[k])),
+                [0, 1, 2].map(|k| a.1[k].max(b.1[k])),
+            )
+        })
+    else {
         return report;
     };
 
@@ -258,7 +276,7 @@ fn next_toward_neg_inf(f: f32) -> f32 {
 }
 
 struct Context<'a> {
-    positions: &'a [[f64; 3]],
+    positions: Points<'a>,
     triangles: &'a [[VertexId; 3]],
     /// Kept triangles in Morton order; leaf `l` is `items[l * LEAF..]`, at most `LEAF` long.
     items: &'a [u32],
@@ -304,7 +322,7 @@ fn build(ctx: &Context, nodes: &mut [[f32; 6]], leaves: Range<usize>) -> [f32; 6
         ];
         for &t in ctx.leaf(leaves.start) {
             for v in ctx.triangles[t as usize] {
-                let p = ctx.positions[v as usize];
+                let p = ctx.positions.get(v as usize);
                 for k in 0..3 {
                     b[k] = b[k].min(f32_down(p[k]));
                     b[k + 3] = b[k + 3].max(f32_up(p[k]));
@@ -382,7 +400,7 @@ impl Context<'_> {
         let leaf = self.leaf(l);
         for (o, &t) in out.iter_mut().zip(leaf) {
             let v = self.triangles[t as usize];
-            let p = v.map(|v| self.positions[v as usize]);
+            let p = v.map(|v| self.positions.get(v as usize));
             let lo = [0, 1, 2].map(|k| p[0][k].min(p[1][k]).min(p[2][k]));
             let hi = [0, 1, 2].map(|k| p[0][k].max(p[1][k]).max(p[2][k]));
             *o = Loaded {

@@ -26,7 +26,7 @@
 //! half-edge.
 
 use crate::error::{Element, Error, Position, Result};
-use crate::mesh::{Mesh, Points, Positions, VertexId};
+use crate::mesh::{CompactMesh, Mesh, Points, Positions, VertexId};
 use crate::storage::{sort, Array, Store};
 use crate::topology::edges::EdgeTable;
 use crate::topology::unionfind::ParityUnionFind;
@@ -57,6 +57,9 @@ pub struct Surface {
     /// The seal vertices when holes of the input were sealed ([`crate::topology::holes`]),
     /// in the ids of `global`.
     pub seals: Option<crate::topology::holes::Seals>,
+    /// An upper bound on [`Surface::edge_span`] when the extraction measured one on the way
+    /// (for the rings as extracted: their neighbour sets, which reorientation keeps).
+    pub(crate) span: Option<u32>,
 }
 
 /// Orderable bits of a height: the order of [`f64::total_cmp`] as an integer order.
@@ -76,6 +79,22 @@ fn key_height(k: u64) -> f64 {
 }
 
 impl Surface {
+    /// The largest difference between the local ids of an edge's two ends (or an upper
+    /// bound on it, measured during the extraction): how far below a vertex its lower
+    /// neighbours can be, which sizes the sweep's ring buffer of vertex slots.
+    pub fn edge_span(&self) -> u32 {
+        self.span.unwrap_or_else(|| {
+            let (link, start) = (&self.link, &self.link_start);
+            (0..start.len().saturating_sub(1))
+                .map(|v| {
+                    let ring = &link[start[v] as usize..start[v + 1] as usize];
+                    ring.iter().fold(v as u32, |a, &w| a.max(w)) - v as u32
+                })
+                .max()
+                .unwrap_or(0)
+        })
+    }
+
     /// The number of vertices.
     pub fn vertex_count(&self) -> usize {
         self.positions.len()
@@ -222,29 +241,32 @@ impl Surface {
     }
 
     /// [`Surface::extract_all_closed`] on a mesh it owns, as
-    /// [`crate::pipeline::find_loops_owned`] runs it: the positions narrowed where that is
-    /// exact ([`Positions::narrow`]), the triangles mapped to sweep positions in place and
+    /// [`crate::pipeline::find_loops_owned`] runs it: the positions read in the precision
+    /// they carry ([`CompactMesh`]), the triangles mapped to sweep positions in place and
     /// freed once bucketed, which takes 8 bytes a face off the extraction's peak and one of
     /// the two passes that map the faces. `Err` gives the mesh back for the general path, its
     /// triangles in their input order and ids, its positions the same values in double
     /// precision.
     pub fn extract_all_closed_owned(
-        mesh: Mesh,
+        mesh: CompactMesh,
         direction: [f64; 3],
     ) -> std::result::Result<Vec<Surface>, Box<Mesh>> {
-        let Mesh {
+        let CompactMesh {
             positions,
             triangles,
             polygons,
         } = mesh;
         let store = positions.store().clone();
         let degree = degrees(&store, positions.len(), &triangles);
-        let (narrowed, heights) = narrow_measured(positions, &degree, direction);
+        let heights = match positions.points() {
+            Points::Single(p) => measure(p, &degree, direction),
+            Points::Double(p) => measure(p, &degree, direction),
+        };
         let (faces, measured) = (Faces::Owned(triangles), Some((degree, heights)));
-        let points = narrowed.points();
+        let points = positions.points();
         extract_consistent_in(points, faces, measured, &store, direction, false).map_err(|t| {
             Box::new(Mesh {
-                positions: narrowed.into_double(),
+                positions: positions.into_double(),
                 triangles: t.expect("owned triangles come back"),
                 polygons,
             })
@@ -339,6 +361,7 @@ impl Surface {
             link,
             reoriented_faces: reoriented,
             seals: None,
+            span: None,
         })
     }
 }
@@ -550,33 +573,16 @@ impl Heights {
     }
 }
 
-/// [`Positions::narrow`] and the [`Heights`] of the vertices with faces in one pass: the
-/// single precision copy written while each value is checked (the exit-free loop of
-/// [`Positions::gather`]), the heights from the same values. Three passes over the positions
-/// in one (the check, the copy and the heights: 0.1 s on 10.9M vertices).
-fn narrow_measured(
-    positions: Array<[f64; 3]>,
-    degree: &[u32],
-    direction: [f64; 3],
-) -> (Positions, Heights) {
-    let store = positions.store().clone();
+/// The [`Heights`] of the vertices with faces (a pass over the positions, which are
+/// single precision when the input allows: 12 bytes a vertex to read).
+fn measure(points: impl Coords, degree: &[u32], direction: [f64; 3]) -> Heights {
     let mut heights = Heights::new();
-    let mut differ = 0u64;
-    let mut single: Array<[f32; 3]> = store.zeroed(positions.len());
-    for ((s, p), &g) in single.iter_mut().zip(positions.iter()).zip(degree) {
-        *s = p.map(|x| x as f32);
-        for k in 0..3 {
-            differ |= f64::from(s[k]).to_bits() ^ p[k].to_bits();
-        }
+    for (p, &g) in points.each().zip(degree) {
         if g > 0 {
-            heights.add(height_along(*p, direction));
+            heights.add(height_along(p, direction));
         }
     }
-    if differ == 0 {
-        (Positions::Single(single), heights)
-    } else {
-        (Positions::Double(positions), heights)
-    }
+    heights
 }
 
 fn extract_consistent_with(
@@ -599,12 +605,7 @@ fn extract_consistent_with(
     let nv = points.len();
     let (degree, Heights { n, lo, hi, finite }) = measured.unwrap_or_else(|| {
         let degree = degrees(&store, nv, triangles);
-        let mut heights = Heights::new();
-        for (p, &g) in points.each().zip(degree.iter()) {
-            if g > 0 {
-                heights.add(height_along(p, direction));
-            }
-        }
+        let heights = measure(points, &degree, direction);
         (degree, heights)
     });
     let height = |p: [f64; 3]| height_along(p, direction);
@@ -704,19 +705,26 @@ fn extract_consistent_with(
     // face's vertices are near each other in memory, and the exact sum over the rings (a pass
     // of 0.13 s on 21.87M triangles) is then needed only for a volume too close to zero.
     let mut rough = Rough::new();
+    let mut span = 0u32;
     let (mut faces, owned, rank) = {
         let r: &[u32] = &rank;
         let swept = |t: &[u32; 3]| t.map(|v| r[v as usize]);
-        let count = |bounds: &mut [usize], reach: &mut [u32], s: &[u32; 3]| {
+        // Every two corners of a face are an edge, so the largest spread of a face's
+        // positions is the largest of an edge's: the sweep's [`Surface::edge_span`], here
+        // for two operations a face instead of the sweep's pass over the rings (0.12 s on
+        // 21.87M triangles).
+        let count = |bounds: &mut [usize], reach: &mut [u32], span: &mut u32, s: &[u32; 3]| {
             let b = block(s);
             bounds[b + 1] += 1;
-            reach[b] = reach[b].max(s[0].max(s[1]).max(s[2]));
+            let top = s[0].max(s[1]).max(s[2]);
+            reach[b] = reach[b].max(top);
+            *span = (*span).max(top - s[0].min(s[1]).min(s[2]));
         };
         match input {
             Faces::Borrowed(t) => {
                 for t in t.iter().filter(|t| proper(t)) {
                     rough.add(t.map(|v| points.at(v as usize)));
-                    count(&mut bounds, &mut reach, &swept(t));
+                    count(&mut bounds, &mut reach, &mut span, &swept(t));
                 }
                 for b in 0..=nblocks {
                     bounds[b + 1] += bounds[b];
@@ -736,7 +744,7 @@ fn extract_consistent_with(
                     if proper(x) {
                         rough.add(x.map(|v| points.at(v as usize)));
                         *x = swept(x);
-                        count(&mut bounds, &mut reach, x);
+                        count(&mut bounds, &mut reach, &mut span, x);
                     } else {
                         bounds[nblocks + 1] += 1;
                     }
@@ -892,6 +900,7 @@ fn extract_consistent_with(
                 link,
                 reoriented_faces: 0,
                 seals: None,
+                span: Some(span),
             });
             continue;
         }
@@ -916,6 +925,7 @@ fn extract_consistent_with(
             link,
             reoriented_faces: 0,
             seals: None,
+            span: Some(span),
         });
     }
     Ok(out)
@@ -1602,6 +1612,28 @@ mod tests {
     }
 
     #[test]
+    fn the_measured_edge_span_is_the_largest_edge_of_one_component() {
+        let mesh = hantun_gen::torus(&hantun_gen::TorusParams::default());
+        let mesh = Mesh {
+            positions: mesh.positions.into(),
+            triangles: mesh.faces.into(),
+            polygons: 0,
+        };
+        let dir = [0.3, 0.5, 0.8];
+        let s = Surface::extract_all(&mesh, "t".as_ref(), dir).unwrap();
+        let largest = (0..s[0].vertex_count() as u32)
+            .flat_map(|v| s[0].neighbours(v).iter().map(move |&w| w.saturating_sub(v)))
+            .max()
+            .unwrap();
+        assert!(largest > 1);
+        assert_eq!(s[0].span, Some(largest));
+        // The general path leaves it to a pass over the rings, with the same answer.
+        let labels = crate::topology::components(&mesh);
+        let g = Surface::extract_ordered(&mesh, &labels, 0, "t".as_ref(), dir).unwrap();
+        assert_eq!((g.span, g.edge_span()), (None, largest));
+    }
+
+    #[test]
     fn owned_extraction_is_the_borrowed_one_and_gives_back_a_failing_mesh() {
         let mut mesh = two_tetrahedra();
         // A degenerate face between the others: left out, and put back on failure.
@@ -1609,13 +1641,19 @@ mod tests {
         mesh.triangles.swap(3, 9);
         let dir = [0.3, 0.5, 0.8];
         let borrowed = Surface::extract_all(&mesh, "t".as_ref(), dir).unwrap();
-        let owned = Surface::extract_all_closed_owned(mesh.clone(), dir).unwrap();
+        let owned = Surface::extract_all_closed_owned(mesh.clone().into(), dir).unwrap();
         assert_eq!(owned.len(), borrowed.len());
         for (a, b) in owned.iter().zip(&borrowed) {
             assert_eq!(a.global, b.global);
             assert_eq!(a.positions, b.positions);
             assert_eq!(a.link_start, b.link_start);
             assert_eq!(a.link, b.link);
+            // The measured span bounds every edge's (two components: a bound, not the value).
+            for v in 0..a.vertex_count() as u32 {
+                for &w in a.neighbours(v) {
+                    assert!(w <= v || w - v <= a.edge_span(), "{v} {w}");
+                }
+            }
         }
         // Open (a face gone), and with a face against its neighbours: the same mesh back.
         let mut open = mesh.clone();
@@ -1628,7 +1666,7 @@ mod tests {
         let mut flipped = mesh;
         flipped.triangles[5].swap(0, 1);
         for m in [open, flipped] {
-            let back = Surface::extract_all_closed_owned(m.clone(), dir).unwrap_err();
+            let back = Surface::extract_all_closed_owned(m.clone().into(), dir).unwrap_err();
             assert_eq!(*back, m);
         }
     }

@@ -96,6 +96,54 @@ fn every_ply_layout_reads_to_identical_arrays() {
 }
 
 #[test]
+fn compact_reads_keep_the_values_in_single_precision_where_exact() {
+    use hantun::mesh::Positions;
+    use hantun::storage::Store;
+    let dir = tempfile::tempdir().unwrap();
+    let (positions, faces) = quad_torus();
+    let expected = fan(&faces);
+    let store = Store::in_memory();
+    for (name, layout) in layouts() {
+        let path = dir.path().join("m.ply");
+        std::fs::write(&path, write_ply(&positions, &faces, &layout)).unwrap();
+        let (mesh, _) = hantun::input::read_compact(&path, None, &store)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        // Eighths are floats exactly, whatever type the file stores them in.
+        assert!(matches!(mesh.positions, Positions::Single(_)), "{name}");
+        assert_eq!(mesh.positions.to_vec(), positions, "{name}: positions");
+        assert_eq!(mesh.triangles, expected, "{name}: triangles");
+        assert_eq!(mesh.polygons, faces.len() as u64, "{name}: polygon count");
+    }
+    // A tenth is no float: double precision, the same values as the plain read.
+    let mut tenth = positions.clone();
+    tenth[5][1] = 0.1;
+    for (name, layout) in layouts() {
+        let path = dir.path().join("m.ply");
+        std::fs::write(&path, write_ply(&tenth, &faces, &layout)).unwrap();
+        let (mesh, _) = hantun::input::read_compact(&path, None, &store).unwrap();
+        let single = layout.coord == ScalarType::Float;
+        // Stored as a float, 0.1 is the float nearest it, which narrows exactly.
+        assert_eq!(
+            matches!(mesh.positions, Positions::Single(_)),
+            single,
+            "{name}"
+        );
+        let plain = hantun::input::read_mesh(&path).unwrap();
+        assert_eq!(mesh.positions.to_vec(), plain.positions.to_vec(), "{name}");
+    }
+    // A coordinate that is not finite is named by the compact read as well.
+    let path = dir.path().join("bad.ply");
+    let mut bytes = le_plain();
+    let at = body_start(&bytes) + 7 * 12 + 4;
+    bytes[at..at + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+    std::fs::write(&path, bytes).unwrap();
+    match hantun::input::read_compact(&path, None, &store) {
+        Err(Error::Input(e)) => assert_eq!(e.element.to_string(), "vertex 7"),
+        other => panic!("expected an input error, got {other:?}"),
+    }
+}
+
+#[test]
 fn off_reads_to_the_same_arrays_as_ply() {
     let (positions, faces) = quad_torus();
     let mut off = format!("OFF\n# a comment\n{} {} 0\n", positions.len(), faces.len());

@@ -175,7 +175,8 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
         );
         (t, cpu) = (Instant::now(), cpu_seconds());
     };
-    let mesh = hantun::input::read_mesh(file)?;
+    // As the CLI reads: float coordinates straight into single precision.
+    let (mesh, _) = hantun::input::read_compact(file, None, &hantun::storage::Store::in_memory())?;
     let f = mesh.triangles.len() as f64;
     lap("read", f);
     // The CLI's path (pipeline::find_loops_owned, less its count of degenerate faces):
