@@ -491,53 +491,83 @@ fn degrees(store: &Store, nv: usize, triangles: &[[u32; 3]]) -> Array<u32> {
     degree
 }
 
-/// The volume enclosed by all the proper faces (six times over), summed in input order, and
-/// the sum of the magnitudes of its products, which bounds the rounding errors: the sum over
-/// the faces of the rings ([`orient_outward_rings`]'s order, the one that decides the
-/// orientation)
-/// differs from this one by less than [`Rough::bound`], so beyond it both have the same sign.
-#[derive(Debug, Clone, Copy)]
-struct Rough {
-    sum: f64,
-    scale: f64,
-    faces: u64,
-}
-
-impl Rough {
-    fn new() -> Rough {
-        Rough {
-            sum: 0.0,
-            scale: 0.0,
-            faces: 0,
+/// Whether the rings of a surface point inward, read off its lowest vertex when that is
+/// certain; `None` leaves it to the enclosed volume ([`orient_outward_rings`]). `points`
+/// and the rings are in sweep positions; `mag` bounds `|p0 d0| + |p1 d1| + |p2 d2|` over all
+/// vertices.
+///
+/// Why it holds: let `v` be vertex 0, the lowest along `d`. When its rounded height is below
+/// the next vertex's by more than the roundings of any two heights (each within `3.01 u mag`,
+/// `u` the unit roundoff), it is lower than every other vertex for certain, so no part of
+/// the surface is below it and the side of the surface just below `v` is outside the solid.
+/// Its link then lies in the open half-space above `v`; seen from `v`, on an embedded
+/// surface, it is a simple closed curve around the inside, and so is its central projection
+/// onto the plane at height 1 above `v`: the polygon of the points `(w - v) / t_w`, `t_w`
+/// the height of the neighbour `w` above `v`. Faces that point outward go around that
+/// polygon clockwise seen from above (as around the apex of a cone), so its signed area,
+/// `sum c_k / (t_k t_(k+1))` with `c_k = d . ((w_k - v) x (w_(k+1) - v))` over the ring, is
+/// negative. Each term is computed to a relative error below `1e-8` of its magnitudes
+/// (differences and products of doubles, the heights `t` at least `1e-6` of theirs), so a
+/// sum beyond `1e-6` of the magnitudes has the sign of the exact one.
+///
+/// This replaces a pass over all the faces that summed their volume roughly (0.15-0.3 s of
+/// the Reeb stage on 21.87M triangles) with work on one ring. On an embedded surface the
+/// answer is the volume's; on one that intersects itself the two can differ, and the
+/// volume has no better claim there.
+fn lowest_inward(
+    points: Points,
+    link_start: &[u32],
+    link: &[u32],
+    d: [f64; 3],
+    mag: f64,
+) -> Option<bool> {
+    if points.len() < 2 || link_start.len() < 2 {
+        return None;
+    }
+    let v = points.get(0);
+    let (h0, h1) = (height_along(v, d), height_along(points.get(1), d));
+    // 16 EPSILON is 32 u, well above the 6.02 u mag of two heights' roundings.
+    let gap = h1 - h0;
+    if gap.is_nan() || gap <= 16.0 * f64::EPSILON * mag {
+        return None;
+    }
+    let ring = &link[link_start[0] as usize..link_start[1] as usize];
+    let k = ring.len();
+    if !(3..=1 << 20).contains(&k) {
+        return None;
+    }
+    let ad = d.map(f64::abs);
+    let offset = |w: u32| {
+        let p = points.get(w as usize);
+        [p[0] - v[0], p[1] - v[1], p[2] - v[2]]
+    };
+    // The height above v and its magnitudes; `None` unless well away from zero (and from
+    // the subnormal range, where roundings are absolute).
+    let lift = |a: [f64; 3]| {
+        let t = height_along(a, d);
+        let m = ad[0] * a[0].abs() + ad[1] * a[1].abs() + ad[2] * a[2].abs();
+        (m > 1e-100 && t > 1e-6 * m).then_some(t)
+    };
+    let (mut sum, mut size) = (0.0f64, 0.0f64);
+    let mut a = offset(ring[k - 1]);
+    let mut ta = lift(a)?;
+    for &w in ring {
+        let b = offset(w);
+        let tb = lift(b)?;
+        let c = triple(d, a, b);
+        let (aa, ab) = (a.map(f64::abs), b.map(f64::abs));
+        let magnitude = ad[0] * (aa[1] * ab[2] + aa[2] * ab[1])
+            + ad[1] * (aa[0] * ab[2] + aa[2] * ab[0])
+            + ad[2] * (aa[0] * ab[1] + aa[1] * ab[0]);
+        if magnitude.is_nan() || magnitude <= 1e-280 {
+            return None;
         }
+        let s = ta * tb;
+        sum += c / s;
+        size += (magnitude + c.abs()) / s;
+        (a, ta) = (b, tb);
     }
-
-    /// Adds the face `(a, b, c)`.
-    #[inline(always)]
-    fn add(&mut self, [a, b, c]: [[f64; 3]; 3]) {
-        self.faces += 1;
-        self.sum += triple(a, b, c);
-        self.scale += a[0].abs() * ((b[1] * c[2]).abs() + (b[2] * c[1]).abs())
-            + a[1].abs() * ((b[0] * c[2]).abs() + (b[2] * c[0]).abs())
-            + a[2].abs() * ((b[0] * c[1]).abs() + (b[1] * c[0]).abs());
-    }
-
-    /// A bound on the difference of two sums of the faces' triple products, each product in
-    /// any rotation of its face, the faces in any order: every product is off by at most 5
-    /// roundings (half an `EPSILON`) of its magnitudes, each of the `faces` additions by one
-    /// of the running sum's, which is below `scale`; twice that for the two sums, twice
-    /// again as a margin, and a term for the roundings of products that fall below the
-    /// normal range, which are absolute.
-    fn bound(&self) -> f64 {
-        let ops = self.faces as f64 + 8.0;
-        4.0 * ops * f64::EPSILON * self.scale + 64.0 * ops * f64::MIN_POSITIVE
-    }
-
-    /// Whether the faces point inward (a negative volume) when the rough sum says so for
-    /// certain, `None` when it is too close to zero (or not finite) to tell.
-    fn inward(&self) -> Option<bool> {
-        (self.sum.abs() > self.bound()).then_some(self.sum < 0.0)
-    }
+    (size.is_finite() && sum.abs() > 1e-6 * size).then_some(sum > 0.0)
 }
 
 /// The height of `p` along `d`.
@@ -553,6 +583,8 @@ struct Heights {
     lo: f64,
     hi: f64,
     finite: bool,
+    /// The largest `|p0 d0| + |p1 d1| + |p2 d2|`, which bounds the heights' roundings.
+    mag: f64,
 }
 
 impl Heights {
@@ -562,14 +594,18 @@ impl Heights {
             lo: f64::INFINITY,
             hi: f64::NEG_INFINITY,
             finite: true,
+            mag: 0.0,
         }
     }
 
     #[inline(always)]
-    fn add(&mut self, h: f64) {
+    fn add(&mut self, p: [f64; 3], d: [f64; 3]) {
+        let h = height_along(p, d);
         self.n += 1;
         (self.lo, self.hi) = (self.lo.min(h), self.hi.max(h));
         self.finite &= h.is_finite();
+        let m = (p[0] * d[0]).abs() + (p[1] * d[1]).abs() + (p[2] * d[2]).abs();
+        self.mag = self.mag.max(m);
     }
 }
 
@@ -579,7 +615,7 @@ fn measure(points: impl Coords, degree: &[u32], direction: [f64; 3]) -> Heights 
     let mut heights = Heights::new();
     for (p, &g) in points.each().zip(degree) {
         if g > 0 {
-            heights.add(height_along(p, direction));
+            heights.add(p, direction);
         }
     }
     heights
@@ -603,7 +639,16 @@ fn extract_consistent_with(
         Faces::Owned(t) => t,
     };
     let nv = points.len();
-    let (degree, Heights { n, lo, hi, finite }) = measured.unwrap_or_else(|| {
+    let (
+        degree,
+        Heights {
+            n,
+            lo,
+            hi,
+            finite,
+            mag,
+        },
+    ) = measured.unwrap_or_else(|| {
         let degree = degrees(&store, nv, triangles);
         let heights = measure(points, &degree, direction);
         (degree, heights)
@@ -701,10 +746,6 @@ fn extract_consistent_with(
     let mut bounds = vec![0usize; nblocks + 2];
     // The highest vertex of a face in each bucket: how far up its pairs reach.
     let mut reach = vec![0u32; nblocks];
-    // The same pass sums the enclosed volume roughly ([`Rough`]): in input order too, a
-    // face's vertices are near each other in memory, and the exact sum over the rings (a pass
-    // of 0.13 s on 21.87M triangles) is then needed only for a volume too close to zero.
-    let mut rough = Rough::new();
     let mut span = 0u32;
     let (mut faces, owned, rank) = {
         let r: &[u32] = &rank;
@@ -723,7 +764,6 @@ fn extract_consistent_with(
         match input {
             Faces::Borrowed(t) => {
                 for t in t.iter().filter(|t| proper(t)) {
-                    rough.add(t.map(|v| points.at(v as usize)));
                     count(&mut bounds, &mut reach, &mut span, &swept(t));
                 }
                 for b in 0..=nblocks {
@@ -742,7 +782,6 @@ fn extract_consistent_with(
             Faces::Owned(mut t) => {
                 for x in t.iter_mut() {
                     if proper(x) {
-                        rough.add(x.map(|v| points.at(v as usize)));
                         *x = swept(x);
                         count(&mut bounds, &mut reach, &mut span, x);
                     } else {
@@ -877,14 +916,14 @@ fn extract_consistent_with(
     let mut out = Vec::with_capacity(parts.len());
     for (global, positions, link_start, mut link) in parts {
         if !with_triangles {
-            // One surface: the rough volume of all the faces is its own, and decides unless
-            // it is too close to zero.
-            match rough.inward().filter(|_| count == 1) {
+            // One surface: its lowest vertex decides, unless that is too close to call.
+            let lowest = lowest_inward(positions.points(), &link_start, &link, direction, mag);
+            match lowest.filter(|_| count == 1) {
                 Some(inward) => {
                     debug_assert_eq!(
                         inward,
                         volume(positions.points(), ring_faces(&link_start, &link)) < 0.0,
-                        "{rough:?}"
+                        "the lowest vertex and the volume disagree"
                     );
                     if inward {
                         reverse_rings(&link_start, &mut link);
@@ -1672,34 +1711,92 @@ mod tests {
     }
 
     #[test]
-    fn the_rough_volume_decides_only_when_it_is_certain() {
-        // Inward (every face flipped), one component: the rough sum decides, and outward it
-        // is after all.
+    fn the_lowest_vertex_decides_the_orientation_only_when_it_is_certain() {
+        // Inward (every face flipped), one component: the lowest vertex decides, and
+        // outward it is after all (the volume, computed here, is positive).
         let mut mesh = tetra();
         mesh.triangles = vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]].into();
-        for t in mesh.triangles.iter_mut() {
+        let dir = [0.3, 0.5, 0.8];
+        let mut inward = mesh.clone();
+        for t in inward.triangles.iter_mut() {
             t.swap(1, 2);
         }
-        let s = Surface::extract_all(&mesh, "t".as_ref(), [0.3, 0.5, 0.8]).unwrap();
-        assert!(volume(s[0].positions.points(), s[0].faces()) > 0.0);
-        // Far from the origin, a tiny volume is lost in the roundings: no decision.
-        let mut far = Rough::new();
+        let signed = |s: &Surface| {
+            s.faces()
+                .map(|f| {
+                    let [a, b, c] = f.map(|v| s.positions.get(v as usize));
+                    let (u, w) = (
+                        [0, 1, 2].map(|k| b[k] - a[k]),
+                        [0, 1, 2].map(|k| c[k] - a[k]),
+                    );
+                    let n = [
+                        u[1] * w[2] - u[2] * w[1],
+                        u[2] * w[0] - u[0] * w[2],
+                        u[0] * w[1] - u[1] * w[0],
+                    ];
+                    (0..3).map(|k| n[k] * a[k]).sum::<f64>()
+                })
+                .sum::<f64>()
+        };
+        for m in [&mesh, &inward] {
+            let s = &Surface::extract_all(m, "t".as_ref(), dir).unwrap()[0];
+            assert!(signed(s) > 0.0);
+            let mag = 1.6;
+            let at =
+                |link: &[u32]| lowest_inward(s.positions.points(), &s.link_start, link, dir, mag);
+            assert_eq!(at(&s.link), Some(false));
+            let mut flipped = s.link.clone();
+            reverse_rings(&s.link_start, &mut flipped);
+            assert_eq!(at(&flipped), Some(true));
+        }
+        // A torus, tilted: the same.
+        let torus = hantun_gen::torus(&hantun_gen::TorusParams::default());
+        let torus = Mesh {
+            positions: torus.positions.into(),
+            triangles: torus.faces.into(),
+            polygons: 0,
+        };
+        let s = &Surface::extract_all(&torus, "t".as_ref(), dir).unwrap()[0];
+        assert!(signed(s) > 0.0);
+        let mag = s
+            .positions
+            .to_vec()
+            .iter()
+            .map(|p| (0..3).map(|k| (p[k] * dir[k]).abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        assert_eq!(
+            lowest_inward(s.positions.points(), &s.link_start, &s.link, dir, mag),
+            Some(false)
+        );
+        // The two lowest vertices at one height (a square's side along the sweep's normal
+        // plane): no decision, the volume decides.
+        let s = &Surface::extract_all(&mesh, "t".as_ref(), [0.0, 0.0, 1.0]).unwrap()[0];
+        assert_eq!(
+            lowest_inward(
+                s.positions.points(),
+                &s.link_start,
+                &s.link,
+                [0.0, 0.0, 1.0],
+                1.0
+            ),
+            None
+        );
+        // Far from the origin, a tiny tetrahedron is lost in the roundings of the heights.
         let o = 1e9;
-        let p = [
-            [o, o, o],
-            [o + 1e-6, o, o],
-            [o, o + 1e-6, o],
-            [o, o, o + 1e-6],
-        ];
-        for t in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
-            far.add(t.map(|v: usize| p[v]));
-        }
-        assert_eq!(far.inward(), None, "{far:?}");
-        let mut near = Rough::new();
-        for t in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
-            near.add(t.map(|v: usize| p[v].map(|x| x - o)));
-        }
-        assert_eq!(near.inward(), Some(false), "{near:?}");
+        let far: Vec<[f64; 3]> = mesh
+            .positions
+            .iter()
+            .map(|p| p.map(|x| o + 1e-6 * x))
+            .collect();
+        let far = Mesh {
+            positions: far.into(),
+            ..mesh.clone()
+        };
+        let s = &Surface::extract_all(&far, "t".as_ref(), dir).unwrap()[0];
+        assert_eq!(
+            lowest_inward(s.positions.points(), &s.link_start, &s.link, dir, 1.6 * o),
+            None
+        );
     }
 
     #[test]
