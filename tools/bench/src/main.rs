@@ -20,7 +20,7 @@ struct Args {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Read (decode) a mesh file, `--repeat` times; report the best time.
+    /// Read (decode) a mesh file as `hantun loops` does, `--repeat` times; report the best time.
     Read {
         /// The mesh file.
         file: PathBuf,
@@ -108,12 +108,17 @@ fn main() -> ExitCode {
 fn read(file: &std::path::Path, repeat: u32) -> hantun::Result<()> {
     let size = std::fs::metadata(file).map(|m| m.len()).unwrap_or(0);
     let mut best = f64::INFINITY;
-    let mut counts = (0, 0);
+    let (mut counts, mut point_bytes) = ((0, 0), 24);
     for run in 0..repeat.max(1) {
         let t = Instant::now();
-        let mesh = hantun::input::read_mesh(file)?;
+        // As `hantun loops` reads: float coordinates kept in single precision.
+        let store = hantun::storage::Store::in_memory();
+        let (mesh, _) = hantun::input::read_compact(file, None, &store)?;
         let s = t.elapsed().as_secs_f64();
         counts = (mesh.positions.len(), mesh.triangles.len());
+        if let hantun::mesh::Positions::Single(_) = mesh.positions {
+            point_bytes = 12;
+        }
         println!(
             "run {run}: {:.3} s, {:.1} M triangles/s, RssAnon {:.0} MiB",
             s,
@@ -135,7 +140,7 @@ fn read(file: &std::path::Path, repeat: u32) -> hantun::Result<()> {
         "peak resident: {:.0} MiB ({:.1} bytes per triangle; the decoded arrays take {:.1})",
         mib(peak),
         peak as f64 / f.max(1) as f64,
-        (v * 24 + f * 12) as f64 / f.max(1) as f64
+        (v * point_bytes + f * 12) as f64 / f.max(1) as f64
     );
     Ok(())
 }
