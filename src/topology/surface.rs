@@ -736,13 +736,17 @@ fn extract_consistent_with(
 
     // Faces in sweep positions, bucketed by the block of their lowest vertex. Owned
     // triangles are mapped in place by the pass that counts the buckets (so that the scatter
-    // reads no `rank` again), then scattered with their input positions alongside, and
-    // spent (their memory takes the rings): from there on the extraction holds 16 bytes a
-    // face of them instead of 24 (the input triangles and the bucketed faces), and on
-    // failure the input comes back from the two. Their degenerate faces (left in input ids) go to a last bucket of their own.
-    const BLOCK: u32 = 14;
-    let nblocks = (n >> BLOCK) + 1;
-    let block = |s: &[u32; 3]| (s[0].min(s[1]).min(s[2]) >> BLOCK) as usize;
+    // reads no `rank` again), which also notes each face's bucket in input order (2 bytes);
+    // they are then scattered, stably, and spent (their memory takes the rings): from there
+    // on the extraction holds 14 bytes a face of them instead of 24 (the input triangles and
+    // the bucketed faces). Replaying the buckets in input order finds each input face among
+    // the bucketed ones: the input comes back from the two on failure, and each component's
+    // first face. Degenerate faces (left in input ids) go to a last bucket of their own.
+    // Blocks of 2^14 vertices, larger past 2^29 vertices so that a bucket fits 2 bytes.
+    let shift = 14u32.max((u32::BITS - (n as u32).leading_zeros()).saturating_sub(15));
+    let nblocks = (n >> shift) + 1;
+    debug_assert!(nblocks < u16::MAX as usize);
+    let block = |s: &[u32; 3]| (s[0].min(s[1]).min(s[2]) >> shift) as usize;
     let mut bounds = vec![0usize; nblocks + 2];
     // The highest vertex of a face in each bucket: how far up its pairs reach.
     let mut reach = vec![0u32; nblocks];
@@ -780,12 +784,15 @@ fn extract_consistent_with(
                 (faces, None, Some(rank))
             }
             Faces::Owned(mut t) => {
-                for x in t.iter_mut() {
+                let mut tags: Array<u16> = store.zeroed(t.len());
+                for (x, tag) in t.iter_mut().zip(tags.iter_mut()) {
                     if proper(x) {
                         *x = swept(x);
                         count(&mut bounds, &mut reach, &mut span, x);
+                        *tag = block(x) as u16;
                     } else {
                         bounds[nblocks + 1] += 1;
+                        *tag = nblocks as u16;
                     }
                 }
                 // Only the borrowed input's components need it further on.
@@ -795,23 +802,21 @@ fn extract_consistent_with(
                 }
                 let mut next = bounds.clone();
                 let mut faces: Array<[u32; 3]> = store.zeroed(t.len());
-                let mut perm: Array<u32> = store.zeroed(t.len());
-                let (out, from): (&mut [[u32; 3]], &mut [u32]) = (&mut faces, &mut perm);
-                for (i, s) in t.iter().enumerate() {
-                    let at = &mut next[if proper(s) { block(s) } else { nblocks }];
+                let out: &mut [[u32; 3]] = &mut faces;
+                for (s, &tag) in t.iter().zip(tags.iter()) {
+                    let at = &mut next[tag as usize];
                     out[*at] = *s;
-                    from[*at] = i as u32;
                     *at += 1;
                 }
-                (faces, Some((perm, t)), None)
+                (faces, Some((tags, t)), None)
             }
         }
     };
     let mapped = bounds[nblocks];
     // The spent input triangles' memory takes the rings (as large: 3 ids a face), which
     // spares faulting in a fresh array.
-    let (perm, spent) = match owned {
-        Some((perm, t)) => (Some(perm), Some(t)),
+    let (tags, spent) = match owned {
+        Some((tags, t)) => (Some(tags), Some(t)),
         None => (None, None),
     };
 
@@ -828,7 +833,7 @@ fn extract_consistent_with(
     let mut top = 0u32;
     for (b, &r) in reach.iter().enumerate() {
         top = top.max(r);
-        let first = (b << BLOCK).min(n);
+        let first = (b << shift).min(n);
         window = window.max((start[(top as usize + 1).min(n)] - start[first]) as usize);
     }
     let cap = window.next_power_of_two();
@@ -863,7 +868,7 @@ fn extract_consistent_with(
                     fill[v] += 1;
                 }
             }
-            for v in (b << BLOCK).min(n)..((b + 1) << BLOCK).min(n) {
+            for v in (b << shift).min(n)..((b + 1) << shift).min(n) {
                 let range = start[v] as usize..start[v + 1] as usize;
                 let lo = range.start & mask;
                 let group = if lo + range.len() <= cap {
@@ -887,15 +892,15 @@ fn extract_consistent_with(
     drop(pairs);
     if !chained {
         drop(link);
-        return Err(perm.map(|perm| restore_input(&store, &faces, &perm, &order, mapped)));
+        return Err(tags.map(|tags| restore_input(&store, &faces, &tags, &bounds, &order, mapped)));
     }
-    let first_faces = match (borrowed, &rank, &perm) {
+    let first_faces = match (borrowed, &rank, &tags) {
         (Some(triangles), Some(rank), _) => FirstFaces::Input(triangles, rank),
-        (_, _, Some(perm)) => FirstFaces::Bucketed(&faces[..mapped], perm),
-        _ => unreachable!("borrowed triangles keep `rank`, owned ones have `perm`"),
+        (_, _, Some(tags)) => FirstFaces::Bucketed(&faces, tags, &bounds, nblocks),
+        _ => unreachable!("borrowed triangles keep `rank`, owned ones have their buckets"),
     };
     let (count, comp) = components_in_sweep_order(&store, first_faces, fill);
-    drop((rank, perm));
+    drop((rank, tags));
     // Without a triangle list to take their place, the bucketed faces are spent (12 bytes a
     // face less at the extraction's peak, which is the run's on large meshes).
     faces.truncate(mapped);
@@ -971,23 +976,27 @@ fn extract_consistent_with(
 }
 
 /// The input triangles back from the bucketed faces: the first `mapped` (the proper ones)
-/// back in input ids (`order`), each face at its input position `perm`.
+/// back in input ids (`order`), in input order: the buckets (`tags`, starting at `bounds`)
+/// replayed as the stable scatter filled them.
 fn restore_input(
     store: &Store,
     faces: &[[u32; 3]],
-    perm: &[u32],
+    tags: &[u16],
+    bounds: &[usize],
     order: &[u32],
     mapped: usize,
 ) -> Array<[u32; 3]> {
-    let mut out: Array<[u32; 3]> = store.zeroed(faces.len());
-    for (k, (t, &i)) in faces.iter().zip(perm).enumerate() {
-        out[i as usize] = if k < mapped {
-            t.map(|s| order[s as usize])
+    let mut next = bounds.to_vec();
+    store.from_fn(tags.len(), |i| {
+        let b = tags[i] as usize;
+        let k = next[b];
+        next[b] += 1;
+        if k < mapped {
+            faces[k].map(|s| order[s as usize])
         } else {
-            *t
-        };
-    }
-    out
+            faces[k]
+        }
+    })
 }
 
 /// Chains the successor pairs `from << 32 | to` of one vertex into its ring, starting at the
@@ -1152,8 +1161,9 @@ fn join_lower(parent: &mut [u32], v: usize, ring: &[u32]) {
 enum FirstFaces<'a> {
     /// The input triangles in input ids, and the sweep position of each input vertex.
     Input(&'a [[u32; 3]], &'a [u32]),
-    /// The proper faces in sweep positions, each with its input position.
-    Bucketed(&'a [[u32; 3]], &'a [u32]),
+    /// The faces bucketed in sweep positions, the bucket of each input face in input order,
+    /// where each bucket starts, and the number of the degenerate faces' bucket.
+    Bucketed(&'a [[u32; 3]], &'a [u16], &'a [usize], usize),
 }
 
 /// The components of the rings in sweep positions, from the union-find of [`join_lower`] run
@@ -1190,19 +1200,25 @@ fn components_in_sweep_order(
                     }
                 }
             }
-            FirstFaces::Bucketed(faces, input) => {
-                // The first face of each root's component, then the roots in that order.
-                for (t, &f) in faces.iter().zip(input) {
+            FirstFaces::Bucketed(faces, tags, bounds, degenerate) => {
+                // The input faces in input order, found by replaying the stable scatter.
+                let mut next = bounds.to_vec();
+                let mut seen = 0;
+                for &tag in tags {
+                    let b = tag as usize;
+                    let t = faces[next[b]];
+                    next[b] += 1;
+                    if b == degenerate {
+                        continue;
+                    }
                     let r = parent[t[0] as usize] as usize;
-                    label[r] = label[r].min(f);
-                }
-                let mut roots: Vec<(u32, u32)> = (0..n as u32)
-                    .filter(|&r| parent[r as usize] == r)
-                    .map(|r| (label[r as usize], r))
-                    .collect();
-                roots.sort_unstable();
-                for (k, &(_, r)) in roots.iter().enumerate() {
-                    label[r as usize] = k as u32;
+                    if label[r] == u32::MAX {
+                        label[r] = seen;
+                        seen += 1;
+                        if seen == count {
+                            break;
+                        }
+                    }
                 }
             }
         }
