@@ -47,7 +47,7 @@
 //! O(F log F) for the sort and O(F log F + K) for the traversal on meshes whose triangles
 //! are of comparable size (K: pairs of boxes that overlap). Memory: 8 bytes per triangle
 //! during the sort, then 4 bytes per triangle and 6 bytes per triangle of tree, all taken
-//! from the mesh's [`Store`](crate::storage::Store) (spilled in a bounded run).
+//! from the mesh's [`Store`] (spilled in a bounded run).
 
 use std::ops::Range;
 
