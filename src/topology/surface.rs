@@ -922,8 +922,10 @@ fn extract_consistent_with(
     for (global, positions, link_start, mut link) in parts {
         if !with_triangles {
             // One surface: its lowest vertex decides, unless that is too close to call.
-            let lowest = lowest_inward(positions.points(), &link_start, &link, direction, mag);
-            match lowest.filter(|_| count == 1) {
+            let lowest = (count == 1)
+                .then(|| lowest_inward(positions.points(), &link_start, &link, direction, mag))
+                .flatten();
+            match lowest {
                 Some(inward) => {
                     debug_assert_eq!(
                         inward,
@@ -1316,8 +1318,7 @@ fn volume_of(positions: impl Coords, faces: impl Iterator<Item = [u32; 3]>) -> f
     faces
         .map(|t| {
             let [a, b, c] = t.map(|v| positions.at(v as usize));
-            a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-                + a[2] * (b[0] * c[1] - b[1] * c[0])
+            triple(a, b, c)
         })
         .sum()
 }
