@@ -440,13 +440,13 @@ fn component_loops(
         observer.begin(Phase::Tighten, 0);
         // The lowest point: the smallest sweep position, the local id itself.
         let lowest = |l: &Vec<Vec<u32>>| l.iter().flatten().copied().min();
-        for family in [&mut handles, &mut tunnels] {
-            let mut seeds = saddles.clone();
-            seeds.extend(family.iter().filter_map(lowest));
-            let t = tighten::tighten_observed(&surface, &ann, family, &seeds, options, observer);
-            report.tighten_rounds = report.tighten_rounds.max(t.rounds);
-            *family = t.loops;
-        }
+        let mut seeds = saddles.clone();
+        seeds.extend(handles.iter().chain(&tunnels).filter_map(lowest));
+        let families = [std::mem::take(&mut handles), std::mem::take(&mut tunnels)];
+        let mut t = tighten::tighten_families(&surface, &ann, &families, &seeds, options, observer);
+        report.tighten_rounds = t.iter().map(|t| t.rounds).max().unwrap_or(0);
+        tunnels = t.pop().expect("two families").loops;
+        handles = t.pop().expect("two families").loops;
     }
     Ok(ComponentLoops {
         report,

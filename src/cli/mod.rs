@@ -237,9 +237,15 @@ pub struct LoopsArgs {
     /// Write Step 5's loops as they are, without tightening them (Step 6).
     #[arg(long)]
     pub no_tighten: bool,
-    /// The most rounds of tightening.
+    /// The most rounds of tightening after the first.
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub max_rounds: u32,
+    /// How tightening chooses the roots of its shortest-path trees: `fast` (the vertices of
+    /// the current loops, round after round) or `exhaustive` (every vertex: the best family
+    /// that Algorithm 2's candidates hold; a tree per vertex, for meshes up to about 50K
+    /// vertices, as a reference).
+    #[arg(long, value_enum, value_name = "MODE", default_value_t = Tighten::Fast)]
+    pub tighten: Tighten,
     /// Bound on the process's anonymous memory, e.g. `768M`, `4G`: arrays of the mesh's
     /// size beyond 1/4 of it go to memory-mapped spill files in the work directory, and the
     /// linking step works in blocks within half of it (default:
@@ -343,6 +349,15 @@ impl From<InputFormat> for Format {
             InputFormat::Stl => Format::Stl,
         }
     }
+}
+
+/// `--tighten`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Tighten {
+    /// Roots on the current loops.
+    Fast,
+    /// Every vertex a root.
+    Exhaustive,
 }
 
 /// `--holes`.
@@ -457,6 +472,10 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         direction: args.direction,
         tighten: (!args.no_tighten).then(|| hantun::tighten::TightenOptions {
             max_rounds: args.max_rounds,
+            mode: match args.tighten {
+                Tighten::Fast => hantun::tighten::TightenMode::Fast,
+                Tighten::Exhaustive => hantun::tighten::TightenMode::Exhaustive,
+            },
             ..Default::default()
         }),
     };

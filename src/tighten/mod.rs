@@ -1,64 +1,103 @@
-//! Step 6: tightening, the paper's Algorithm 2, for handles and for tunnels alike.
+//! Step 6: tightening, the paper's Algorithm 2, for the handles and the tunnels at once.
 //!
-//! A family (g handles, or g tunnels) spans a g-dimensional subspace S of H1(M). Each round
-//! grows shortest-path trees from a few base points; every edge `(u, v)` outside a tree
-//! closes a canonical loop (the tree paths from the root to `u` and to `v`, and the edge),
-//! whose class is `A(u) ^ a(uv) ^ A(v)` with `A(x)` the XOR of the annotations along the tree
-//! path to `x` ([`classes`]: the annotations of [`crate::annotation`] on the rotation
-//! system's half-edges, without an edge table). The loops whose class lies in S are candidates; with
-//! the current family among them, the first g independent candidates by length are the next
-//! family. Rounds stop when the total length stops decreasing.
+//! Handles span a g-dimensional subspace H of H1(M), tunnels a subspace T, and H1(M) =
+//! H + T. Shortest-path trees from a set of roots give canonical loops (an edge `(u, v)` off
+//! the tree and the tree paths to `u` and `v`; the part the two paths share cancels, see
+//! [`tree`]); a loop whose class lies in H is a handle candidate, one in T a tunnel
+//! candidate, one in neither is dropped. Per family, with the current loops among the
+//! candidates, the first g independent candidates by length are the next family (the
+//! matroid greedy: the shortest basis of the family's subspace that the candidates hold).
+//! One tree serves both families ([`coords`]).
 //!
-//! The cost cuts of `../shared/notes/algorithm.md`: a canonical loop shorter than `L` has
-//! both ends within `L / 2` of its root, so each tree stops at radius `L / 2` where `L` is
-//! the longest loop of the current family (a longer candidate can never be chosen: the
-//! current family, all shorter, already spans S); only the shortest candidate of each class
-//! is kept; trees are independent and run in parallel. Ties of length are broken by fixed
-//! keys (root, edge), so the result does not depend on the number of threads.
+//! # Which roots
+//! The intersection form pairs H and T perfectly and vanishes on each (H and T are
+//! isotropic: a handle links nothing pushed outward, so `h . h' = Lk(h, h'+) + Lk(h, h'-)
+//! = 0`). So every handle crosses some loop of any tunnel basis an odd number of times, at a
+//! vertex, and every tunnel crosses some handle of any handle basis. A loop that is *tight*
+//! (each of its arcs up to half its length is a shortest path: the loops of a shortest
+//! homology basis are, and so are short loops around thin handles and holes) is a canonical
+//! loop of the tree at each of its vertices. Hence the roots are the vertices of the current
+//! loops: those of the tunnels, grown to half the longest handle, find every tight handle
+//! that could enter the family, and the handles' vertices, grown to half the longest tunnel,
+//! every such tunnel. Rounds repeat with the new loops' vertices until no root is left to
+//! grow; at that point the result is a fixed point with this guarantee: **every tight loop
+//! of the exhaustive answer (below) is among the candidates, so when the exhaustive answer
+//! consists of tight loops, the default mode returns a family of the same total length.**
+//! Without tightness the guarantee is void; on every shared mesh the default comes within
+//! 1 % of the exhaustive answer (docs/benchmarks.md has the table and the command).
 //!
-//! Memory: edge lengths are computed where they are needed, from the positions (the
-//! same formula, so the same bits, as a stored length), and classes are looked up by
-//! half-edge, so beyond the surface and [`Classes`] each thread holds 20 bytes per vertex
-//! for its tree and the classes of the ball it is growing.
+//! The first round starts from Step 5's loops, which are long: a lock step of all roots at
+//! one radius `R` that doubles (roots spread along the loops every `spacing * R`, plus
+//! Step 3's saddles), stopping as soon as the candidates no longer than `2R` span both
+//! families (a canonical loop of length at most `2R` has both ends within `R` of its root,
+//! so these are all the candidates of the roots up to that length). Cost follows the
+//! answer: balls of the radius of the loops that are sought, at roots near them.
+//!
+//! # Exhaustive mode
+//! [`TightenMode::Exhaustive`] takes every vertex as a root, in the same lock step: the
+//! greedy over every canonical loop of the surface, the best that Algorithm 2's candidates
+//! can give (for meshes up to about 50K vertices; it measures the default's gap).
+//!
+//! # Determinism
+//! Ties of length are broken by the fixed key `(root, u, v)`, candidates are kept per class
+//! by that order whatever thread found them, and trees break their ties by vertex id: the
+//! result does not depend on the number of threads.
+//!
+//! Memory: edge lengths are computed where they are needed, from the positions, and classes
+//! are looked up by half-edge, so beyond the surface and [`Classes`] each thread holds 4
+//! bytes per vertex and 24 per vertex of the ball it is growing.
 
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::linking::z2;
 use crate::loops::walk;
-use crate::mesh::Points;
 use crate::progress::{Observer, Silent};
-use crate::storage::{Array, Store};
 use crate::topology::surface::Surface;
 
 pub mod classes;
+mod coords;
+mod pairing;
+mod tree;
 pub use classes::Classes;
+
+use coords::{Coords, Echelon};
+use tree::Tree;
+
+/// How roots are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TightenMode {
+    /// Roots on the current loops, round after round (see the module docs).
+    #[default]
+    Fast,
+    /// Every vertex a root: the best family Algorithm 2's candidates hold. Costs a tree per
+    /// vertex; meant for meshes up to about 50K vertices, as a reference.
+    Exhaustive,
+}
 
 /// Options of the tightening.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TightenOptions {
-    /// The most rounds to run.
+    /// How roots are chosen.
+    pub mode: TightenMode,
+    /// The most rounds to run after the first (the lock step).
     pub max_rounds: u32,
-    /// Stop when a round shortens the total by less than this fraction.
-    pub tolerance: f64,
-    /// Base points taken on each current loop for the next round (the paper takes 2).
-    pub base_points_per_loop: usize,
-    /// Roots spread over the whole surface, used in every round.
-    pub spread_points: usize,
+    /// The first round's roots: a net with spacing `spacing * R` for radius `R`, then
+    /// along the loops of the families found, as far apart.
+    pub spacing: f64,
+    /// Later rounds' roots along the current loops, every `refine_spacing * R` for the
+    /// radius `R` they are grown to (0: every vertex).
+    pub refine_spacing: f64,
 }
 
 impl Default for TightenOptions {
     fn default() -> Self {
         TightenOptions {
+            mode: TightenMode::Fast,
             max_rounds: 100,
-            tolerance: 1e-9,
-            // Measured on the shared meshes (docs/benchmarks.md): 2 per loop and no spread
-            // roots, as in the paper, leave handles up to 1.3x longer than the original
-            // program's best run; 8 and 256 beat it on every mesh.
-            base_points_per_loop: 8,
-            spread_points: 256,
+            spacing: 1.0,
+            refine_spacing: 0.125,
         }
     }
 }
@@ -73,65 +112,14 @@ pub struct Tightened {
     pub loops: Vec<Walks>,
     /// Rounds run.
     pub rounds: u32,
-    /// Total length before and after.
+    /// Total length before.
     pub before: f64,
     /// Total length after.
     pub after: f64,
 }
 
-fn xor(acc: &mut [u64], x: &[u64]) {
-    for (a, b) in acc.iter_mut().zip(x) {
-        *a ^= *b;
-    }
-}
-
-/// A subspace of Z2^n in echelon form: membership and independence tests.
-#[derive(Debug, Clone, Default)]
-struct Echelon {
-    rows: Vec<(usize, Vec<u64>)>, // (pivot bit, row)
-}
-
-impl Echelon {
-    fn reduce(&self, x: &mut [u64]) {
-        for (p, r) in &self.rows {
-            if x[p / 64] >> (p % 64) & 1 == 1 {
-                xor(x, r);
-            }
-        }
-    }
-    /// Adds `x` if independent; returns whether it was.
-    fn insert(&mut self, x: &[u64]) -> bool {
-        let mut y = x.to_vec();
-        self.reduce(&mut y);
-        let Some(p) = (0..y.len() * 64).find(|&b| y[b / 64] >> (b % 64) & 1 == 1) else {
-            return false;
-        };
-        // Keep rows fully reduced on pivots so that `reduce` is one pass.
-        for (_, r) in &mut self.rows {
-            if r[p / 64] >> (p % 64) & 1 == 1 {
-                xor(r, &y);
-            }
-        }
-        self.rows.push((p, y));
-        true
-    }
-}
-
 /// The length tightening minimises: Euclidean, plus a penalty on the edges of seals (cones
 /// over the input's holes) so that loops go around a hole rather than across it.
-fn edge_length(s: &Surface, u: u32, v: u32) -> f64 {
-    let (a, b) = (s.positions.get(u as usize), s.positions.get(v as usize));
-    let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-    match &s.seals {
-        Some(seals)
-            if seals.is_seal(s.global[u as usize]) || seals.is_seal(s.global[v as usize]) =>
-        {
-            d + seals.penalty
-        }
-        _ => d,
-    }
-}
-
 fn walks_length(s: &Surface, w: &Walks) -> f64 {
     match s.seals {
         None => w.iter().map(|x| walk::length(&s.positions, x)).sum(),
@@ -139,7 +127,7 @@ fn walks_length(s: &Surface, w: &Walks) -> f64 {
             .iter()
             .map(|x| {
                 (0..x.len())
-                    .map(|i| edge_length(s, x[i], x[(i + 1) % x.len()]))
+                    .map(|i| tree::edge_weight(s, x[i], x[(i + 1) % x.len()]))
                     .sum::<f64>()
             })
             .sum(),
@@ -149,7 +137,7 @@ fn walks_length(s: &Surface, w: &Walks) -> f64 {
 fn walks_class(s: &Surface, ann: &Classes, w: &Walks) -> Vec<u64> {
     let mut c = vec![0u64; ann.words()];
     for x in w {
-        xor(
+        coords::xor(
             &mut c,
             &ann.walk_class(s, x)
                 .expect("loops are closed walks on the surface"),
@@ -158,467 +146,401 @@ fn walks_class(s: &Surface, ann: &Classes, w: &Walks) -> Vec<u64> {
     c
 }
 
-/// A candidate loop: its length, its tie-breaking key, its class, and how to build it.
-#[derive(Debug, Clone)]
-struct Candidate {
-    length: f64,
-    /// `(root, u, v)` for a canonical loop; `(u32::MAX, i, 0)` for current loop `i`.
-    key: (u32, u32, u32),
-    class: Vec<u64>,
-}
-
-impl Candidate {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.length
-            .total_cmp(&other.length)
-            .then(self.key.cmp(&other.key))
-    }
-}
-
+/// A canonical loop kept as the best of its class: its length and the key that rebuilds
+/// it (and breaks ties).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Queued(f64, u32);
-impl Eq for Queued {}
-impl PartialOrd for Queued {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Queued {
-    // A min-heap on (distance, vertex).
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
-}
-
-/// The linear test "is this class in the family's span S": the g functionals that vanish on
-/// S, applied to every edge's annotation once, so that a candidate's test is a XOR of three
-/// short vectors instead of an elimination.
-struct Projection {
-    /// Words per projected vector.
-    words: usize,
-    /// Per non-zero class row (see [`Classes::row`]): its projection.
-    edge: Array<u64>,
-}
-
-impl Projection {
-    fn new(store: &Store, ann: &Classes, span: &Echelon, g: usize) -> Projection {
-        let n = 2 * ann.genus();
-        let rows: Vec<z2::BitVec> = span
-            .rows
-            .iter()
-            .map(|(_, r)| {
-                z2::BitVec::from_ones(n, (0..n).filter(|&b| r[b / 64] >> (b % 64) & 1 == 1))
-            })
-            .collect();
-        // Functionals f with s . f = 0 for every s in S: the kernel of the g x 2g matrix.
-        let s = z2::BitMatrix::from_rows(n, rows);
-        let functionals = z2::left_kernel(&s.transpose());
-        debug_assert_eq!(functionals.len(), n - g);
-        let words = functionals.len().div_ceil(64).max(1);
-        let fs: Vec<&[u64]> = functionals.iter().map(|f| f.words()).collect();
-        let mut edge: Array<u64> = store.zeroed(ann.nonzero_rows() * words);
-        edge.par_chunks_mut(words).enumerate().for_each(|(r, out)| {
-            let a = ann.row_class(r);
-            for (k, f) in fs.iter().enumerate() {
-                let parity = a
-                    .iter()
-                    .zip(f.iter())
-                    .map(|(x, y)| (x & y).count_ones())
-                    .sum::<u32>()
-                    & 1;
-                out[k / 64] |= (parity as u64) << (k % 64);
-            }
-        });
-        Projection { words, edge }
-    }
-}
-
-/// The length of the edge from `a` to `b`, computed where it is needed rather than stored
-/// per half-edge (8 bytes a half-edge, 48 a vertex).
-#[inline]
-fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
-
-/// What an edge at a seal vertex costs on top of its length (0 elsewhere: adding it leaves
-/// every other sum bit-identical).
-#[inline]
-fn seal_penalty(s: &Surface, u: usize, v: usize) -> f64 {
-    match &s.seals {
-        Some(seals) if seals.is_seal(s.global[u]) || seals.is_seal(s.global[v]) => seals.penalty,
-        _ => 0.0,
-    }
-}
-
-/// One vertex the tree has reached.
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-#[repr(C)]
-struct Node {
-    dist: f64,
-    parent: u32,
-    /// The half-edge from the parent.
-    edge: u32,
-    /// Position in `settled` (`u32::MAX`: not settled).
-    slot: u32,
-    /// The entry of the tree path's classes in `class` and `proj`, shared with the parent
-    /// when the edge from it has class zero (most edges: a few per cent carry a class).
-    cls: u32,
-}
-
-/// Scratch arrays of one shortest-path tree, reused across trees of a thread; only the
-/// entries of the vertices in `nodes` are valid and reset.
-///
-/// The only per-vertex array is `at`, 4 bytes per vertex from the surface's store; what a
-/// vertex of the tree needs (its distance, parent, settling order and classes) lives in
-/// `nodes`, 24 bytes per vertex reached (and 4 in `settled`), and the classes of the tree
-/// paths (`8 * (words + pwords)` bytes each) once per settled vertex whose parent edge has a
-/// non-zero class, shared down the tree otherwise. So a tree's memory follows its radius,
-/// not the mesh: two threads' trees on a 1M-vertex mesh cost 8 bytes per vertex instead of
-/// 40, and a ball of 90K vertices on the genus-176 lattice 2.5 MB instead of 9 MB.
-struct Scratch {
-    /// Index in `nodes` of each vertex reached (`u32::MAX`: not reached).
-    at: Array<u32>,
-    /// The root first; the vertex of any other is the far end of its [`Node::edge`] (so no
-    /// list of the vertices reached is kept for the reset). A store array, as are the
-    /// others: a ball reaches up to 2.8M vertices on the 21.87M-triangle lattice, 67 MB a
-    /// thread that spills under a budget instead of staying on the heap.
-    nodes: Array<Node>,
+struct Cand {
+    length: f64,
     root: u32,
-    /// Full classes of tree paths, by [`Node::cls`] (a store array: a ball of millions of
-    /// vertices on a huge mesh spills rather than exhausting the budget).
-    class: Array<u64>,
-    /// Projected classes of tree paths, by [`Node::cls`].
-    proj: Array<u64>,
-    settled: Array<u32>,
+    u: u32,
+    v: u32,
 }
 
-const UNSEEN: u32 = u32::MAX;
-
-impl Scratch {
-    fn new(s: &Surface) -> Self {
-        let (store, n) = (s.store(), s.vertex_count());
-        Scratch {
-            at: store.filled(n, UNSEEN),
-            nodes: store.with_capacity(0),
-            root: UNSEEN,
-            class: store.with_capacity(0),
-            proj: store.with_capacity(0),
-            settled: store.with_capacity(0),
-        }
+impl Cand {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.length
+            .total_cmp(&o.length)
+            .then((self.root, self.u, self.v).cmp(&(o.root, o.u, o.v)))
     }
+}
 
-    fn reset(&mut self, link: &[u32]) {
-        for (i, n) in self.nodes.iter().enumerate() {
-            let v = if i == 0 {
-                self.root
-            } else {
-                link[n.edge as usize]
-            };
-            self.at[v as usize] = UNSEEN;
-        }
-        self.nodes.clear();
-        self.class.clear();
-        self.proj.clear();
-        self.settled.clear();
-    }
+/// A loop the greedy step may choose: its length, its key (`(u32::MAX, i, 0)` for current
+/// loop `i`), its class.
+type Choice<'a> = (f64, (u32, u32, u32), &'a [u64]);
 
-    /// The node of a vertex the tree has reached.
-    #[inline]
-    fn node(&self, v: u32) -> Option<&Node> {
-        match self.at[v as usize] {
-            UNSEEN => None,
-            i => Some(&self.nodes[i as usize]),
-        }
-    }
+/// Which roots a level of the lock step grows: from the run, the radius, which families are
+/// complete and the level.
+type LevelRoots<'a> = dyn Fn(&Run<'_>, f64, &[bool], u32) -> Vec<u32> + 'a;
 
-    /// Grows the shortest-path tree from `root` up to `radius` (ties by vertex id, and of
-    /// equal paths by the smaller parent, so the tree depends on the input alone), with the
-    /// class of every tree path; or, with `until = Some([u, v])`, only until `u` and `v` are
-    /// both settled and without the classes: a settled vertex's tree path is final, so the paths
-    /// to `u` and `v` are those of the full tree (this rebuilds a chosen candidate's walk).
-    #[allow(clippy::too_many_arguments)]
-    fn grow_until(
-        &mut self,
-        s: &Surface,
-        ann: &Classes,
-        proj: &Projection,
-        root: u32,
-        radius: f64,
-        until: Option<[u32; 2]>,
-    ) {
-        self.reset(&s.link);
-        self.root = root;
-        let mut waiting = until.map_or(0, |[u, v]| 1 + (u != v) as usize);
-        let (w, pw) = (ann.words(), proj.words);
-        // Plain slices for the hot loop: an `Array` dereference checks its backing, and
-        // the compiler cannot hoist that check out of a loop that writes through `self`.
-        let Scratch {
-            at,
-            nodes,
-            class,
-            proj: pclass,
-            settled,
-            ..
-        } = self;
-        let at: &mut [u32] = at;
-        let (link, starts, positions): (&[u32], &[u32], Points) =
-            (&s.link, &s.link_start, s.positions.points());
-        let pedge: &[u64] = &proj.edge;
-        let mut heap = BinaryHeap::new();
-        at[root as usize] = 0;
-        nodes.push(Node {
-            dist: 0.0,
-            parent: UNSEEN,
-            edge: 0,
-            slot: UNSEEN,
-            cls: 0,
-        });
-        heap.push(Queued(0.0, root));
-        while let Some(Queued(d, x)) = heap.pop() {
-            let xi = x as usize;
-            let tx = at[xi] as usize;
-            let Node {
-                dist,
-                parent: p,
-                edge: e,
-                slot,
-                ..
-            } = nodes[tx];
-            if slot != UNSEEN || d > dist {
-                continue;
+/// Per family: the best candidate of each class (adapted coordinates).
+type Pool = Vec<HashMap<Box<[u64]>, Cand>>;
+
+fn offer(map: &mut HashMap<Box<[u64]>, Cand>, class: &[u64], c: Cand) {
+    match map.get_mut(class) {
+        Some(b) => {
+            if c.cmp(b) == Ordering::Less {
+                *b = c;
             }
-            if d > radius {
+        }
+        None => {
+            map.insert(class.into(), c);
+        }
+    }
+}
+
+fn merge(mut a: Pool, b: Pool) -> Pool {
+    for (ma, mb) in a.iter_mut().zip(b) {
+        for (k, c) in mb {
+            offer(ma, &k, c);
+        }
+    }
+    a
+}
+
+/// One family in the making.
+struct Family {
+    loops: Vec<Walks>,
+    lengths: Vec<f64>,
+    /// Adapted coordinates of each loop's class.
+    classes: Vec<Vec<u64>>,
+    /// The root each loop was found from (`u32::MAX`: not found by a tree).
+    roots: Vec<u32>,
+    before: f64,
+}
+
+impl Family {
+    fn total(&self) -> f64 {
+        self.lengths.iter().sum()
+    }
+    /// Candidates at least this long can never enter the family: it already holds g
+    /// independent loops that are all shorter.
+    fn limit(&self) -> f64 {
+        self.lengths.iter().cloned().fold(0.0, f64::max) * (1.0 + 1e-12)
+    }
+}
+
+struct Run<'a> {
+    s: &'a Surface,
+    ann: &'a Classes,
+    coords: Coords,
+    families: Vec<Family>,
+    pool: Pool,
+    /// The radius each root was grown to.
+    grown: HashMap<u32, f64>,
+    /// Per root taken along a loop: the vertices of that loop within a spacing of it, and
+    /// the radius, to be grown when the root finds a loop that is chosen.
+    stretches: HashMap<u32, Vec<(u32, f64)>>,
+    observer: &'a dyn Observer,
+}
+
+impl Run<'_> {
+    fn limits(&self) -> Vec<f64> {
+        self.families.iter().map(Family::limit).collect()
+    }
+
+    /// Grows the trees of `roots` (each with its radius) that have not been grown that far
+    /// and pools their candidates; returns how many were grown.
+    fn grow(&mut self, roots: Vec<(u32, f64)>) -> usize {
+        let mut todo: Vec<(u32, f64)> = roots
+            .into_iter()
+            .filter(|&(p, r)| self.grown.get(&p).map_or(true, |&g| g < r))
+            .collect();
+        todo.sort_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)));
+        todo.dedup_by_key(|x| x.0);
+        for &(p, r) in &todo {
+            self.grown.insert(p, r);
+        }
+        let limits = self.limits();
+        let (s, ann, coords, observer) = (self.s, self.ann, &self.coords, self.observer);
+        let nf = self.families.len();
+        observer.add_work(todo.len() as u64);
+        let settled = std::sync::atomic::AtomicUsize::new(0);
+        let t0 = std::time::Instant::now();
+        let found: Pool = todo
+            .par_iter()
+            .fold(
+                || (None::<Tree>, vec![HashMap::new(); nf]),
+                |(t, mut pool), &(root, radius)| {
+                    let mut t = t.unwrap_or_else(|| Tree::new(s));
+                    t.grow(s, ann, Some(coords), root, radius, None);
+                    settled.fetch_add(t.settled, std::sync::atomic::Ordering::Relaxed);
+                    t.scan(s, ann, coords, &limits, |f| {
+                        let c = Cand {
+                            length: f.length,
+                            root,
+                            u: f.u,
+                            v: f.v,
+                        };
+                        offer(&mut pool[f.family], f.class, c);
+                    });
+                    observer.advance(1);
+                    (Some(t), pool)
+                },
+            )
+            .map(|(_, pool)| pool)
+            .reduce(|| vec![HashMap::new(); nf], merge);
+        self.pool = merge(std::mem::take(&mut self.pool), found);
+        if std::env::var_os("HANTUN_TIGHTEN_DEBUG").is_some() {
+            let rmax = todo.iter().map(|x| x.1).fold(0.0, f64::max);
+            eprintln!(
+                "grow: {} roots, radius <= {rmax:.4}, {} settled, {:.3} s, pool {:?}, limits {:?}",
+                todo.len(),
+                settled.into_inner(),
+                t0.elapsed().as_secs_f64(),
+                self.pool.iter().map(|m| m.len()).collect::<Vec<_>>(),
+                limits
+            );
+        }
+        todo.len()
+    }
+
+    /// Whether the candidates (and current loops) no longer than `length` span family `f`.
+    fn spanned_within(&self, f: usize, length: f64) -> bool {
+        let fam = &self.families[f];
+        let g = fam.loops.len();
+        let mut e = Echelon::default();
+        for (c, &l) in fam.classes.iter().zip(&fam.lengths) {
+            if l <= length {
+                e.insert(c);
+            }
+        }
+        let mut by_length: Vec<(&Box<[u64]>, &Cand)> = self.pool[f]
+            .iter()
+            .filter(|(_, c)| c.length <= length)
+            .collect();
+        by_length.sort_by(|a, b| a.1.cmp(b.1));
+        for (k, _) in by_length {
+            if e.rank() == g {
                 break;
             }
-            nodes[tx].slot = settled.len() as u32;
-            settled.push(x);
-            if let Some([u, v]) = until {
-                if x == u || x == v {
-                    waiting -= 1;
-                    if waiting == 0 {
-                        break;
-                    }
-                }
-            }
-            if until.is_some() {
-                // No classes needed.
-            } else if p == UNSEEN {
-                for _ in 0..w {
-                    class.push(0);
-                }
-                for _ in 0..pw {
-                    pclass.push(0);
-                }
-            } else {
-                let pi = nodes[at[p as usize] as usize].cls as usize;
-                nodes[tx].cls = match ann.row(e) {
-                    // A zero edge: the parent's path classes.
-                    None => pi as u32,
-                    Some(r) => {
-                        let a = ann.row_class(r);
-                        for (k, &x) in a.iter().enumerate() {
-                            let y = class[pi * w + k] ^ x;
-                            class.push(y);
-                        }
-                        for k in 0..pw {
-                            let y = pclass[pi * pw + k] ^ pedge[r * pw + k];
-                            pclass.push(y);
-                        }
-                        (class.len() / w.max(1) - 1) as u32
-                    }
-                };
-            }
-            let px = positions.get(xi);
-            for h in starts[xi]..starts[xi + 1] {
-                let y = link[h as usize];
-                let yi = y as usize;
-                let ty = at[yi];
-                if ty != UNSEEN && nodes[ty as usize].slot != UNSEEN {
-                    continue;
-                }
-                let nd = d + distance(px, positions.get(yi)) + seal_penalty(s, xi, yi);
-                if ty == UNSEEN {
-                    at[yi] = nodes.len() as u32;
-                    nodes.push(Node {
-                        dist: nd,
-                        parent: x,
-                        edge: h,
-                        slot: UNSEEN,
-                        cls: 0,
-                    });
-                    heap.push(Queued(nd, y));
-                } else {
-                    let n = &mut nodes[ty as usize];
-                    if nd < n.dist || (nd == n.dist && x < n.parent) {
-                        n.dist = nd;
-                        n.parent = x;
-                        n.edge = h;
-                        heap.push(Queued(nd, y));
-                    }
-                }
-            }
+            e.insert(k);
         }
+        e.rank() == g
     }
 
-    /// The tree path from `x` up to the root, `x` first.
-    fn path_to_root(&self, mut x: u32) -> Vec<u32> {
-        let mut p = vec![x];
-        while let Some(n) = self.node(x).filter(|n| n.parent != UNSEEN) {
-            x = n.parent;
-            p.push(x);
+    /// The greedy step for every family. Returns whether any family got shorter.
+    fn choose(&mut self) -> bool {
+        let mut changed = false;
+        for f in 0..self.families.len() {
+            changed |= self.choose_family(f);
         }
-        p
+        changed
+    }
+
+    /// The greedy step for family `f`: the first g independent candidates by length, their
+    /// walks rebuilt. Returns whether the family got shorter.
+    fn choose_family(&mut self, f: usize) -> bool {
+        let mut changed = false;
+        {
+            let fam = &self.families[f];
+            let g = fam.loops.len();
+            let limit = fam.limit();
+            // (length, key, class): current loops after canonical ones of equal length.
+            let mut all: Vec<Choice<'_>> = fam
+                .lengths
+                .iter()
+                .zip(&fam.classes)
+                .enumerate()
+                .map(|(i, (&l, c))| (l, (u32::MAX, i as u32, 0), &c[..]))
+                .collect();
+            all.extend(
+                self.pool[f]
+                    .iter()
+                    .filter(|(_, c)| c.length < limit)
+                    .map(|(k, c)| (c.length, (c.root, c.u, c.v), &k[..])),
+            );
+            all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let mut e = Echelon::default();
+            let mut picked = Vec::with_capacity(g);
+            for (_, key, class) in all {
+                if picked.len() == g {
+                    break;
+                }
+                if e.insert(class) {
+                    picked.push((key, class.to_vec()));
+                }
+            }
+            let (s, ann) = (self.s, self.ann);
+            let walks: Vec<Walks> = picked
+                .par_iter()
+                .map_init(
+                    || None,
+                    |t: &mut Option<Tree>, ((root, u, v), _)| {
+                        if *root == u32::MAX {
+                            fam.loops[*u as usize].clone()
+                        } else {
+                            let t = t.get_or_insert_with(|| Tree::new(s));
+                            vec![t.walk(s, ann, *root, *u, *v)]
+                        }
+                    },
+                )
+                .collect();
+            let lengths: Vec<f64> = walks.iter().map(|w| walks_length(s, w)).collect();
+            let total: f64 = lengths.iter().sum();
+            if picked.len() == g && total < fam.total() * (1.0 - 1e-12) {
+                changed = true;
+                let fam = &mut self.families[f];
+                fam.roots = picked.iter().map(|((r, _, _), _)| *r).collect();
+                fam.classes = picked.into_iter().map(|(_, c)| c).collect();
+                fam.loops = walks;
+                fam.lengths = lengths;
+            }
+        }
+        changed
+    }
+
+    /// The roots of a refining round: along each loop, every `spacing * R` for the radius
+    /// `R` that the loops it crosses call for ([`pairing`]); and every vertex of the stretch
+    /// around each root that found a loop of the current families (coarse to fine: the best
+    /// crossing lies within a spacing of the best root).
+    fn refining_roots(&mut self, spacing: f64) -> Vec<(u32, f64)> {
+        let nf = self.families.len();
+        let limits = self.limits();
+        let mut roots = Vec::new();
+        for fam in &self.families {
+            for &p in &fam.roots {
+                if let Some(w) = self.stretches.get(&p) {
+                    roots.extend(w.iter().copied());
+                }
+            }
+        }
+        for f in 0..nf {
+            let fam = &self.families[f];
+            let radii: Vec<f64> = match nf {
+                1 => vec![limits[0] / 2.0; fam.loops.len()],
+                _ => {
+                    let o = &self.families[(f + 1) % nf];
+                    pairing::radii(self.s, &fam.loops, &o.loops, &o.lengths)
+                        .filter(|_| nf == 2)
+                        .unwrap_or_else(|| {
+                            let r = (0..nf).filter(|&o| o != f).map(|o| limits[o]);
+                            vec![r.fold(0.0, f64::max) / 2.0; fam.loops.len()]
+                        })
+                }
+            };
+            for (l, &r) in fam.loops.iter().zip(&radii) {
+                let r = r * (1.0 + 1e-9);
+                for (p, stretch) in stretches(self.s, l, spacing * r) {
+                    roots.push((p, r));
+                    self.stretches
+                        .entry(p)
+                        .or_insert_with(|| stretch.into_iter().map(|v| (v, r)).collect());
+                }
+            }
+        }
+        roots
+    }
+
+    /// Roots every `spacing` along each loop of family `f` (every vertex for 0).
+    fn along(&self, f: usize, spacing: f64) -> Vec<u32> {
+        let s = self.s;
+        self.families[f]
+            .loops
+            .iter()
+            .flat_map(|l| along(s, l, spacing))
+            .collect()
+    }
+
+    /// The lock step: every root in `roots(R)` grown to `R`, `R` doubling from `start`, until
+    /// the candidates no longer than `2R` span every family; a family spanned is chosen at
+    /// once, so that the next levels root on its (short) loops. Returns the levels run.
+    fn lock_step(&mut self, start: f64, roots: &LevelRoots<'_>) -> u32 {
+        let top = self.limits().into_iter().fold(0.0, f64::max) / 2.0;
+        let mut r = start.min(top);
+        let mut levels = 0;
+        let mut complete = vec![false; self.families.len()];
+        loop {
+            let batch = roots(self, r, &complete, levels)
+                .into_iter()
+                .map(|p| (p, r))
+                .collect();
+            levels += 1;
+            self.grow(batch);
+            for (f, done) in complete.iter_mut().enumerate() {
+                if !*done && self.spanned_within(f, 2.0 * r) {
+                    *done = true;
+                    self.choose_family(f);
+                }
+            }
+            if complete.iter().all(|&c| c) || r >= top {
+                return levels;
+            }
+            r = (2.0 * r).min(top);
+        }
     }
 }
 
-/// The shortest canonical candidate of each class of the span, from the tree at `root`.
-fn candidates(
-    s: &Surface,
-    ann: &Classes,
-    proj: &Projection,
-    t: &mut Scratch,
-    root: u32,
-    limit: f64,
-) -> Vec<Candidate> {
-    t.grow_until(s, ann, proj, root, limit / 2.0, None);
-    let (w, pw) = (ann.words(), proj.words);
-    let (link, starts, positions): (&[u32], &[u32], Points) =
-        (&s.link, &s.link_start, s.positions.points());
-    let (at, nodes): (&[u32], &[Node]) = (&t.at, &t.nodes);
-    let pedge: &[u64] = &proj.edge;
-    let mut best: HashMap<Vec<u64>, Candidate> = HashMap::new();
-    for &u in &t.settled {
-        let ui = u as usize;
-        let nu = nodes[at[ui] as usize];
-        let (du, su) = (nu.dist, nu.cls as usize);
-        for h in starts[ui]..starts[ui + 1] {
-            let v = link[h as usize];
-            let vi = v as usize;
-            if v <= u || at[vi] == UNSEEN || nu.parent == v {
-                continue;
+/// Vertices every `spacing` along loop `l` (every vertex for 0).
+fn along(s: &Surface, l: &Walks, spacing: f64) -> Vec<u32> {
+    let mut out = Vec::new();
+    for w in l {
+        let mut since = f64::INFINITY;
+        for i in 0..w.len() {
+            if since >= spacing {
+                out.push(w[i]);
+                since = 0.0;
             }
-            let nv = nodes[at[vi] as usize];
-            if nv.slot == UNSEEN || nv.parent == u {
-                continue;
-            }
-            // Both tree paths of one class across an edge of class zero (most pairs): the
-            // loop is null, known before its length is measured.
-            let row = ann.row(h);
-            if su == nv.cls as usize && row.is_none() {
-                continue;
-            }
-            let length = du
-                + distance(positions.get(ui), positions.get(vi))
-                + seal_penalty(s, ui, vi)
-                + nv.dist;
-            if length >= limit {
-                continue;
-            }
-            let e = h;
-            let sv = nv.cls as usize;
-            // In the span iff the projection vanishes.
-            let pe = |k: usize| row.map_or(0, |r| pedge[r * pw + k]);
-            if (0..pw).any(|k| t.proj[su * pw + k] ^ t.proj[sv * pw + k] ^ pe(k) != 0) {
-                continue;
-            }
-            // Most edges close null loops: test for zero before allocating the class.
-            let a = ann.class_of(e);
-            let class_word = |k: usize| t.class[su * w + k] ^ t.class[sv * w + k] ^ a[k];
-            if (0..w).all(|k| class_word(k) == 0) {
-                continue;
-            }
-            let c: Vec<u64> = (0..w).map(class_word).collect();
-            let cand = Candidate {
-                length,
-                key: (root, u, v),
-                class: c,
-            };
-            match best.get(&cand.class) {
-                Some(b) if b.cmp(&cand) != Ordering::Greater => {}
-                _ => {
-                    best.insert(cand.class.clone(), cand);
-                }
-            }
+            since += tree::edge_weight(s, w[i], w[(i + 1) % w.len()]);
         }
     }
-    let mut out: Vec<Candidate> = best.into_values().collect();
-    out.sort_by(|a, b| a.cmp(b));
     out
 }
 
-/// Builds the closed walk of canonical candidate `(root, u, v)`.
-fn materialize(
-    s: &Surface,
-    ann: &Classes,
-    proj: &Projection,
-    t: &mut Scratch,
-    key: (u32, u32, u32),
-    limit: f64,
-) -> Vec<u32> {
-    let (root, u, v) = key;
-    t.grow_until(s, ann, proj, root, limit / 2.0, Some([u, v]));
-    let mut w = t.path_to_root(u);
-    w.reverse(); // root .. u
-    let back = t.path_to_root(v); // v .. root
-    w.extend(&back[..back.len() - 1]);
-    walk::reduce(w)
-}
-
-/// Base points for the next round: up to `per_loop` vertices of each loop, evenly spread
-/// along it and shifted a little each round so that new trees are tried.
-fn base_points(family: &[Walks], round: u32, per_loop: usize) -> Vec<u32> {
-    let mut points = Vec::new();
-    for l in family {
-        for w in l {
-            let n = w.len();
-            let k = per_loop.min(n).max(1);
-            let phase = round as usize % n.max(1);
-            for i in 0..k {
-                points.push(w[(phase + i * n / k) % n]);
+/// Roots every `spacing` along loop `l` (every vertex for 0), each with the vertices within
+/// a spacing of it along the loop.
+fn stretches(s: &Surface, l: &Walks, spacing: f64) -> Vec<(u32, Vec<u32>)> {
+    let mut out = Vec::new();
+    for w in l {
+        let n = w.len();
+        let picked = along(s, &vec![w.clone()], spacing);
+        let mut k = 0;
+        for (i, &v) in w.iter().enumerate() {
+            if k < picked.len() && picked[k] == v {
+                // Both ways along the walk, up to a spacing.
+                let mut stretch = Vec::new();
+                for dir in [1, n - 1] {
+                    let (mut j, mut run) = (i, 0.0);
+                    while run < spacing {
+                        let next = (j + dir) % n;
+                        run += tree::edge_weight(s, w[j], w[next]);
+                        j = next;
+                        if j == i {
+                            break;
+                        }
+                        stretch.push(w[j]);
+                    }
+                }
+                out.push((v, stretch));
+                k += 1;
             }
         }
     }
-    points.sort_unstable();
-    points.dedup();
-    points
+    out
 }
 
-/// `k` vertices spread over the surface by farthest-point sampling (Euclidean, from vertex
-/// 0): roots for trees away from the current loops, where a shorter loop of the same classes
-/// may lie that no tree on the current loops can reach.
-fn spread_points(s: &Surface, k: usize) -> Vec<u32> {
-    let n = s.vertex_count();
-    if n == 0 || k == 0 {
-        return Vec::new();
+/// The mean edge weight: the scale the lock step starts from.
+fn mean_edge(s: &Surface) -> f64 {
+    let n = s.vertex_count() as u32;
+    let (sum, count) = (0..n)
+        .into_par_iter()
+        .map(|v| {
+            s.neighbours(v)
+                .iter()
+                .filter(|&&w| w > v)
+                .fold((0.0, 0usize), |(a, c), &w| {
+                    (a + tree::edge_weight(s, v, w), c + 1)
+                })
+        })
+        .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    if count == 0 {
+        0.0
+    } else {
+        sum / count as f64
     }
-    let d2 = |a: [f64; 3], b: [f64; 3]| {
-        (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
-    };
-    let mut nearest: Array<f64> = s.store().filled(n, f64::INFINITY);
-    let mut points = Vec::with_capacity(k);
-    let mut next = 0u32;
-    let at = s.positions.points();
-    for _ in 0..k.min(n) {
-        points.push(next);
-        let p = s.positions.get(next as usize);
-        let mut far = (0.0, 0u32);
-        for (v, d) in nearest.iter_mut().enumerate() {
-            *d = d.min(d2(p, at.get(v)));
-            if *d > far.0 {
-                far = (*d, v as u32);
-            }
-        }
-        next = far.1;
-    }
-    points
 }
 
-/// Tightens one family whose classes span a subspace of H1(M); `seeds` are the base points of
-/// the first round (the lowest points of the loops, in the paper).
-///
-/// # Complexity
-/// Per round: one radius-bounded Dijkstra per base point (O(b log b) for a ball of b
-/// vertices), O(g / 32) per candidate edge for its class; candidates are kept one per class.
+/// Tightens one family whose classes span a subspace of H1(M); `seeds` are extra roots of
+/// the first round (Step 3's saddles and the loops' lowest points, in the pipeline).
 pub fn tighten(
     s: &Surface,
     ann: &Classes,
@@ -626,146 +548,116 @@ pub fn tighten(
     seeds: &[u32],
     options: &TightenOptions,
 ) -> Tightened {
-    tighten_observed(s, ann, family, seeds, options, &Silent)
+    tighten_families(s, ann, &[family.to_vec()], seeds, options, &Silent)
+        .pop()
+        .expect("one family in, one out")
 }
 
-/// [`tighten`], reporting each round's trees to `observer` (as work added, then done).
-pub fn tighten_observed(
+/// Tightens several families at once, with one set of trees (the handles and the tunnels
+/// of a component, whose spans are independent: their classes are tested together, see
+/// the module docs); reports each batch of trees to `observer` (as work added, then done).
+///
+/// # Complexity
+/// Per tree, a radius-bounded Dijkstra (O(b log b) for a ball of b vertices) and O(g / 32)
+/// per candidate edge for its class; candidates are kept one per class.
+pub fn tighten_families(
     s: &Surface,
     ann: &Classes,
-    family: &[Walks],
+    families: &[Vec<Walks>],
     seeds: &[u32],
     options: &TightenOptions,
     observer: &dyn Observer,
-) -> Tightened {
-    let g = family.len();
-    let mut span = Echelon::default();
-    for l in family {
-        span.insert(&walks_class(s, ann, l));
-    }
-    let mut current: Vec<Walks> = family.to_vec();
-    let before: f64 = current.iter().map(|l| walks_length(s, l)).sum();
-    let mut total = before;
-    let mut rounds = 0;
-    let proj = Projection::new(s.store(), ann, &span, g);
-    // A root's candidates change from round to round only through the limit, so the best
-    // candidate of each class found so far is pooled, and a root is grown again only when
-    // the limit has grown past the one it was grown with.
-    let mut pool: HashMap<Vec<u64>, Candidate> = HashMap::new();
-    // By root: the roots are few (seeds, base points, spread points), a map beats an array
-    // of the mesh's size.
-    let mut grown_with: HashMap<u32, f64> = HashMap::new();
-    let spread = spread_points(s, options.spread_points);
-    let mut pending: Vec<u32> = seeds.to_vec();
-    // Radius schedule: Step 5's loops can be very long, and full trees from every root would
-    // cost O(roots x n); short loops are what is sought, so the limit starts at a few times
-    // the shortest loop and doubles each round up to the longest loop (a candidate longer
-    // than that can never be chosen).
-    let shortest = current
+) -> Vec<Tightened> {
+    let classes: Vec<Vec<Vec<u64>>> = families
         .iter()
-        .map(|l| walks_length(s, l))
-        .fold(f64::INFINITY, f64::min);
-    let mut reach = 1.5 * shortest;
-    while rounds < options.max_rounds {
-        rounds += 1;
-        let lengths: Vec<f64> = current.iter().map(|l| walks_length(s, l)).collect();
-        let longest = lengths.iter().cloned().fold(0.0, f64::max) * (1.0 + 1e-12);
-        let limit = longest.min(reach);
-        if rounds > 1 {
-            // Spread roots from round 2 on, once round 1 has shortened the loops; each is
-            // grown again only when the limit has grown.
-            pending.extend(&spread);
-        }
-        pending.sort_unstable();
-        pending.dedup();
-        let roots: Vec<u32> = pending
-            .drain(..)
-            .filter(|p| grown_with.get(p).map_or(true, |&l| l < limit))
+        .map(|f| f.iter().map(|l| walks_class(s, ann, l)).collect())
+        .collect();
+    let Some(coords) = Coords::new(ann, &classes, s.store()) else {
+        // Spans that overlap (never for handles and tunnels): one family at a time.
+        return families
+            .iter()
+            .flat_map(|f| {
+                tighten_families(s, ann, std::slice::from_ref(f), seeds, options, observer)
+            })
             .collect();
-        for &p in &roots {
-            grown_with.insert(p, limit);
-        }
-        observer.add_work(roots.len() as u64);
-        let found: Vec<Vec<Candidate>> = roots
-            .par_iter()
-            .map_init(
-                || Scratch::new(s),
-                |t, &p| {
-                    let c = candidates(s, ann, &proj, t, p, limit);
-                    observer.advance(1);
-                    c
-                },
-            )
-            .collect();
-        for c in found.into_iter().flatten() {
-            match pool.get(&c.class) {
-                Some(b) if b.cmp(&c) != Ordering::Greater => {}
-                _ => {
-                    pool.insert(c.class.clone(), c);
+    };
+    let fams: Vec<Family> = families
+        .iter()
+        .zip(classes)
+        .map(|(loops, cls)| {
+            let lengths: Vec<f64> = loops.iter().map(|l| walks_length(s, l)).collect();
+            Family {
+                before: lengths.iter().sum(),
+                classes: cls.iter().map(|c| coords.of(c)).collect(),
+                roots: vec![u32::MAX; loops.len()],
+                loops: loops.clone(),
+                lengths,
+            }
+        })
+        .collect();
+    let nf = fams.len();
+    let mut run = Run {
+        s,
+        ann,
+        coords,
+        families: fams,
+        pool: vec![HashMap::new(); nf],
+        grown: HashMap::new(),
+        stretches: HashMap::new(),
+        observer,
+    };
+    let mut rounds = 0;
+    let start = 4.0 * mean_edge(s);
+    if run.families.iter().all(|f| !f.loops.is_empty()) && start > 0.0 {
+        match options.mode {
+            TightenMode::Exhaustive => {
+                let n = s.vertex_count() as u32;
+                rounds += run.lock_step(start, &|_, _, _, _| (0..n).collect());
+                run.choose();
+            }
+            TightenMode::Fast => {
+                let spacing = options.spacing;
+                rounds += run.lock_step(start, &|run: &Run, r, complete, level| {
+                    // Loops of a family are found from the loops of the others (that cross
+                    // them), once one family is complete; before that from a net.
+                    let mut roots = if level == 0 {
+                        seeds.to_vec()
+                    } else {
+                        Vec::new()
+                    };
+                    if !complete.iter().any(|&c| c) {
+                        roots.extend(tree::net(run.s, spacing * r));
+                    } else {
+                        for f in (0..nf).filter(|&f| complete[f]) {
+                            roots.extend(run.along(f, spacing * r));
+                        }
+                    }
+                    roots
+                });
+                run.choose();
+                for _ in 0..options.max_rounds {
+                    let roots = run.refining_roots(options.refine_spacing);
+                    if run.grow(roots) == 0 {
+                        break;
+                    }
+                    rounds += 1;
+                    run.choose();
                 }
             }
         }
-        let mut all: Vec<Candidate> = current
-            .iter()
-            .enumerate()
-            .map(|(i, l)| Candidate {
-                length: lengths[i],
-                key: (u32::MAX, i as u32, 0),
-                class: walks_class(s, ann, l),
-            })
-            .collect();
-        all.extend(pool.values().filter(|c| c.length < longest).cloned());
-        all.sort_by(|a, b| a.cmp(b));
-        let mut chosen = Echelon::default();
-        let mut picked: Vec<Candidate> = Vec::new();
-        for c in all {
-            if picked.len() == g {
-                break;
-            }
-            if chosen.insert(&c.class) {
-                picked.push(c);
-            }
-        }
-        // The walks of the new candidates, one tree each, in parallel.
-        let walks: Vec<Walks> = picked
-            .par_iter()
-            .map_init(
-                || None,
-                |t: &mut Option<Scratch>, c| {
-                    if c.key.0 == u32::MAX {
-                        current[c.key.1 as usize].clone()
-                    } else {
-                        let t = t.get_or_insert_with(|| Scratch::new(s));
-                        vec![materialize(s, ann, &proj, t, c.key, c.length * 2.0)]
-                    }
-                },
-            )
-            .collect();
-        let next: Vec<(Candidate, Walks)> = picked.into_iter().zip(walks).collect();
-        let new_total: f64 = next.iter().map(|(_, w)| walks_length(s, w)).sum();
-        let improved = next.len() == g && new_total < total * (1.0 - options.tolerance);
-        if improved {
-            total = new_total;
-            current = next.into_iter().map(|(_, w)| w).collect();
-            pending = base_points(&current, rounds, options.base_points_per_loop);
-        } else if rounds == 1 {
-            // The spread roots have not been tried yet.
-            pending = base_points(&current, rounds, options.base_points_per_loop);
-        } else if reach < longest {
-            // Nothing shorter within this radius: deepen, and grow the roots seen so far
-            // again with the larger limit.
-            reach *= 2.0;
-            pending = base_points(&current, rounds, options.base_points_per_loop);
-            pending.extend(seeds);
-        } else {
-            break;
-        }
     }
-    current.sort_by(|a, b| walks_length(s, a).total_cmp(&walks_length(s, b)));
-    Tightened {
-        loops: current,
-        rounds,
-        before,
-        after: total,
-    }
+    run.families
+        .into_iter()
+        .map(|f| {
+            let after = f.total();
+            let mut loops: Vec<(f64, Walks)> = f.lengths.into_iter().zip(f.loops).collect();
+            loops.sort_by(|a, b| a.0.total_cmp(&b.0));
+            Tightened {
+                loops: loops.into_iter().map(|x| x.1).collect(),
+                rounds,
+                before: f.before,
+                after,
+            }
+        })
+        .collect()
 }

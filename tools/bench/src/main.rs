@@ -258,20 +258,31 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
         lap("steps 4-5: linking + classify", f);
         let ann = hantun::tighten::Classes::new(&surface);
         lap("annotations (tree-cotree)", f);
-        let mut totals = Vec::new();
-        for (name, family) in [("handles", &c.handles), ("tunnels", &c.tunnels)] {
-            let loops: Vec<Vec<Vec<u32>>> = family.iter().map(|x| x.walks.clone()).collect();
-            let mut seeds = initial.saddles.clone();
-            seeds.extend(loops.iter().filter_map(|l| {
-                l.iter()
-                    .flatten()
-                    .copied()
-                    .min_by_key(|&v| rank[v as usize])
-            }));
-            let t = hantun::tighten::tighten(&surface, &ann, &loops, &seeds, &Default::default());
-            totals.push((name, t.before, t.after, t.rounds));
-            lap(&format!("step 6: tighten {name}"), f);
-        }
+        let families: Vec<Vec<Vec<Vec<u32>>>> = [&c.handles, &c.tunnels]
+            .iter()
+            .map(|f| f.iter().map(|x| x.walks.clone()).collect())
+            .collect();
+        let mut seeds = initial.saddles.clone();
+        seeds.extend(families.iter().flatten().filter_map(|l| {
+            l.iter()
+                .flatten()
+                .copied()
+                .min_by_key(|&v| rank[v as usize])
+        }));
+        let t = hantun::tighten::tighten_families(
+            &surface,
+            &ann,
+            &families,
+            &seeds,
+            &Default::default(),
+            &hantun::progress::Silent,
+        );
+        lap("step 6: tighten (both families)", f);
+        let totals: Vec<(&str, f64, f64, u32)> = ["handles", "tunnels"]
+            .into_iter()
+            .zip(&t)
+            .map(|(name, t)| (name, t.before, t.after, t.rounds))
+            .collect();
         for (name, before, after, rounds) in totals {
             println!("{name}: {before:.4} -> {after:.4} in {rounds} rounds");
         }

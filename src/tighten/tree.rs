@@ -1,0 +1,526 @@
+//! One shortest-path tree and its canonical loops.
+//!
+//! A tree from root `p` grows by Dijkstra up to a radius; every vertex it settles gets the
+//! class of its tree path (in the adapted coordinates of [`super::coords`]), shared with its
+//! parent when the edge from the parent has class zero (most edges). Every edge `(u, v)`
+//! between two settled vertices that is not a tree edge closes a canonical loop. Its two
+//! tree paths share the part from the root to their lowest common ancestor `a`; that part
+//! cancels (the loop is a Z2 chain), so the loop is `a -> u`, the edge, `v -> a`, of length
+//! `d(u) + w(uv) + d(v) - 2 d(a)`: the canonical loop of root `a` for that edge, found by a
+//! tree at another root. Candidates are measured by that reduced length, the length of the
+//! walk that is written.
+//!
+//! Ties are broken by vertex id (the heap) and by the smaller parent (equal paths), so a
+//! tree depends on the surface and its root alone, and growing it again until two vertices
+//! are settled gives their paths in the full tree (this rebuilds a chosen loop's walk).
+
+use super::coords::{family_of, Coords};
+use super::Classes;
+use crate::mesh::Points;
+use crate::storage::Array;
+use crate::topology::surface::Surface;
+
+const UNSEEN: u32 = u32::MAX;
+
+/// One vertex the tree has reached.
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
+struct Node {
+    dist: f64,
+    parent: u32,
+    /// The half-edge from the parent.
+    edge: u32,
+    /// The entry of the tree path's class in `class`.
+    cls: u32,
+    /// Edges from the root; [`UNSEEN`] until settled.
+    depth: u32,
+    /// A skew-binary jump pointer (Myers 1983): an ancestor such that common ancestors are
+    /// found in O(log depth) steps.
+    jump: u32,
+    _pad: u32,
+}
+
+/// A monotone priority queue on non-negative distances (a radix heap: Dijkstra never
+/// queues a distance below the last one taken, and the bit patterns of non-negative floats
+/// order as the floats do). Items of equal distance come out in a fixed order, so a tree
+/// is a function of its root alone.
+#[derive(Default)]
+struct RadixHeap {
+    buckets: Vec<Vec<(u64, u32)>>,
+    /// Bit `i` set when bucket `i` is not empty.
+    full: u128,
+    last: u64,
+}
+
+impl RadixHeap {
+    fn clear(&mut self) {
+        if self.buckets.is_empty() {
+            self.buckets = (0..65).map(|_| Vec::new()).collect();
+        }
+        while self.full != 0 {
+            let i = self.full.trailing_zeros() as usize;
+            self.buckets[i].clear();
+            self.full &= self.full - 1;
+        }
+        self.last = 0;
+    }
+
+    #[inline]
+    fn bucket(last: u64, key: u64) -> usize {
+        (64 - (key ^ last).leading_zeros()) as usize
+    }
+
+    #[inline]
+    fn push(&mut self, dist: f64, v: u32) {
+        let key = dist.to_bits();
+        debug_assert!(key >= self.last);
+        let b = Self::bucket(self.last, key);
+        self.buckets[b].push((key, v));
+        self.full |= 1 << b;
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<(f64, u32)> {
+        if self.full & 1 == 0 {
+            if self.full == 0 {
+                return None;
+            }
+            let i = self.full.trailing_zeros() as usize;
+            let mut items = std::mem::take(&mut self.buckets[i]);
+            self.full &= !(1 << i);
+            let last = items.iter().map(|x| x.0).min().expect("a non-empty bucket");
+            self.last = last;
+            for &(k, v) in &items {
+                let b = Self::bucket(last, k);
+                self.buckets[b].push((k, v));
+                self.full |= 1 << b;
+            }
+            // Keep the bucket's allocation for later.
+            items.clear();
+            self.buckets[i] = items;
+        }
+        let b0 = &mut self.buckets[0];
+        let (k, v) = b0.pop()?;
+        if b0.is_empty() {
+            self.full &= !1;
+        }
+        Some((f64::from_bits(k), v))
+    }
+}
+
+/// The length of the edge from `a` to `b`, computed where it is needed rather than stored
+/// per half-edge (8 bytes a half-edge, 48 a vertex).
+#[inline]
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// What an edge at a seal vertex costs on top of its length (0 elsewhere: adding it leaves
+/// every other sum bit-identical).
+#[inline]
+pub(super) fn seal_penalty(s: &Surface, u: usize, v: usize) -> f64 {
+    match &s.seals {
+        Some(seals) if seals.is_seal(s.global[u]) || seals.is_seal(s.global[v]) => seals.penalty,
+        _ => 0.0,
+    }
+}
+
+/// The weight of edge `(u, v)`: its length, plus the seal penalty.
+#[inline]
+pub(super) fn edge_weight(s: &Surface, u: u32, v: u32) -> f64 {
+    let p = s.positions.points();
+    distance(p.get(u as usize), p.get(v as usize)) + seal_penalty(s, u as usize, v as usize)
+}
+
+/// A canonical loop found by a tree: `(family, class, length, u, v)`.
+pub(super) struct Found<'a> {
+    pub family: usize,
+    pub class: &'a [u64],
+    pub length: f64,
+    pub u: u32,
+    pub v: u32,
+}
+
+/// Scratch arrays of one shortest-path tree, reused across the trees of a thread; only the
+/// entries of the vertices in `nodes` are valid and reset.
+///
+/// The only per-vertex array is `at`, 4 bytes per vertex from the surface's store; what a
+/// reached vertex needs lives in `nodes` (24 bytes a vertex reached), and the classes of the
+/// tree paths once per settled vertex whose parent edge has a non-zero class. So a tree's
+/// memory follows its ball, not the mesh. All are store arrays: a ball of millions of
+/// vertices on a huge mesh spills under a budget instead of staying on the heap.
+pub(super) struct Tree {
+    at: Array<u32>,
+    /// The root first; the vertex of any other is the far end of its [`Node::edge`].
+    nodes: Array<Node>,
+    root: u32,
+    class: Array<u64>,
+    heap: RadixHeap,
+    scratch: Vec<u64>,
+    /// Vertices settled by the last growth.
+    pub settled: usize,
+}
+
+impl Tree {
+    pub(super) fn new(s: &Surface) -> Self {
+        let (store, n) = (s.store(), s.vertex_count());
+        Tree {
+            at: store.filled(n, UNSEEN),
+            nodes: store.with_capacity(0),
+            root: UNSEEN,
+            class: store.with_capacity(0),
+            heap: RadixHeap::default(),
+            scratch: Vec::new(),
+            settled: 0,
+        }
+    }
+
+    fn vertex_of(&self, link: &[u32], i: usize) -> u32 {
+        if i == 0 {
+            self.root
+        } else {
+            link[self.nodes[i].edge as usize]
+        }
+    }
+
+    fn reset(&mut self, link: &[u32]) {
+        for i in 0..self.nodes.len() {
+            let v = self.vertex_of(link, i);
+            self.at[v as usize] = UNSEEN;
+        }
+        self.nodes.clear();
+        self.class.clear();
+        self.heap.clear();
+        self.settled = 0;
+    }
+
+    /// Grows the tree from `root` up to `radius`, with the class of every tree path when
+    /// `coords` is given; with `until = Some([u, v])`, only until both are settled.
+    pub(super) fn grow(
+        &mut self,
+        s: &Surface,
+        ann: &Classes,
+        coords: Option<&Coords>,
+        root: u32,
+        radius: f64,
+        until: Option<[u32; 2]>,
+    ) {
+        // One instance per precision: the position read is then a plain load.
+        match s.positions.points() {
+            Points::Single(p) => {
+                self.grow_in(s, ann, coords, root, radius, until, |i| p[i].map(f64::from))
+            }
+            Points::Double(p) => self.grow_in(s, ann, coords, root, radius, until, |i| p[i]),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn grow_in(
+        &mut self,
+        s: &Surface,
+        ann: &Classes,
+        coords: Option<&Coords>,
+        root: u32,
+        radius: f64,
+        until: Option<[u32; 2]>,
+        position: impl Fn(usize) -> [f64; 3],
+    ) {
+        self.reset(&s.link);
+        self.root = root;
+        let mut waiting = until.map_or(0, |[u, v]| 1 + (u != v) as usize);
+        let w = coords.map_or(0, |c| c.words);
+        // Plain slices for the hot loop: an `Array` dereference checks its backing, and the
+        // compiler cannot hoist that check out of a loop that writes through `self`.
+        let Tree {
+            at,
+            nodes,
+            class,
+            heap,
+            settled,
+            ..
+        } = self;
+        let at: &mut [u32] = at;
+        let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
+        let sealed = s.seals.is_some();
+        at[root as usize] = 0;
+        nodes.push(Node {
+            dist: 0.0,
+            parent: UNSEEN,
+            edge: 0,
+            cls: 0,
+            depth: UNSEEN,
+            jump: 0,
+            _pad: 0,
+        });
+        for _ in 0..w {
+            class.push(0);
+        }
+        heap.push(0.0, root);
+        while let Some((d, x)) = heap.pop() {
+            let xi = x as usize;
+            let tx = at[xi] as usize;
+            let n = nodes[tx];
+            if n.depth != UNSEEN || d > n.dist {
+                continue;
+            }
+            if d > radius {
+                break;
+            }
+            *settled += 1;
+            if n.parent == UNSEEN {
+                nodes[tx].depth = 0;
+                nodes[tx].jump = 0;
+            } else {
+                let pi = at[n.parent as usize];
+                let np = nodes[pi as usize];
+                let j = np.jump as usize;
+                let nj = nodes[j];
+                // Myers' rule: jump twice as far when the parent's two jumps are equal.
+                let jump = if np.depth - nj.depth == nj.depth - nodes[nj.jump as usize].depth {
+                    nj.jump
+                } else {
+                    pi
+                };
+                let cls = match (coords, ann.row(n.edge)) {
+                    (None, _) => 0,
+                    // A zero edge: the parent's path class.
+                    (Some(_), None) => np.cls,
+                    (Some(c), Some(r)) => {
+                        let base = np.cls as usize * w;
+                        for (k, &x) in c.row(r).iter().enumerate() {
+                            let y = class[base + k] ^ x;
+                            class.push(y);
+                        }
+                        (class.len() / w - 1) as u32
+                    }
+                };
+                let m = &mut nodes[tx];
+                m.depth = np.depth + 1;
+                m.jump = jump;
+                m.cls = cls;
+            }
+            if let Some([u, v]) = until {
+                if x == u || x == v {
+                    waiting -= 1;
+                    if waiting == 0 {
+                        break;
+                    }
+                }
+            }
+            let px = position(xi);
+            for h in starts[xi]..starts[xi + 1] {
+                let y = link[h as usize];
+                let yi = y as usize;
+                let ty = at[yi];
+                if ty != UNSEEN && nodes[ty as usize].depth != UNSEEN {
+                    continue;
+                }
+                let mut nd = d + distance(px, position(yi));
+                if sealed {
+                    nd += seal_penalty(s, xi, yi);
+                }
+                if ty == UNSEEN {
+                    at[yi] = nodes.len() as u32;
+                    nodes.push(Node {
+                        dist: nd,
+                        parent: x,
+                        edge: h,
+                        cls: 0,
+                        depth: UNSEEN,
+                        jump: 0,
+                        _pad: 0,
+                    });
+                    heap.push(nd, y);
+                } else {
+                    let n = &mut nodes[ty as usize];
+                    if nd < n.dist || (nd == n.dist && x < n.parent) {
+                        n.dist = nd;
+                        n.parent = x;
+                        n.edge = h;
+                        heap.push(nd, y);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The node index of the lowest common ancestor of the nodes `a` and `b` (settled).
+    fn ancestor(&self, mut a: usize, mut b: usize) -> usize {
+        let nodes: &[Node] = &self.nodes;
+        let at: &[u32] = &self.at;
+        let parent = |i: usize| at[nodes[i].parent as usize] as usize;
+        if nodes[a].depth < nodes[b].depth {
+            std::mem::swap(&mut a, &mut b);
+        }
+        let db = nodes[b].depth;
+        while nodes[a].depth > db {
+            let j = nodes[a].jump as usize;
+            a = if nodes[j].depth >= db { j } else { parent(a) };
+        }
+        while a != b {
+            let (ja, jb) = (nodes[a].jump as usize, nodes[b].jump as usize);
+            if ja != jb {
+                a = ja;
+                b = jb;
+            } else {
+                a = parent(a);
+                b = parent(b);
+            }
+        }
+        a
+    }
+
+    /// Calls `emit` with every canonical loop of the grown tree whose class lies in one
+    /// family and whose (reduced) length is below that family's limit.
+    pub(super) fn scan(
+        &mut self,
+        s: &Surface,
+        ann: &Classes,
+        coords: &Coords,
+        limits: &[f64],
+        mut emit: impl FnMut(Found<'_>),
+    ) {
+        let w = coords.words;
+        let mut x = std::mem::take(&mut self.scratch);
+        x.resize(w, 0);
+        let (link, starts, positions): (&[u32], &[u32], Points) =
+            (&s.link, &s.link_start, s.positions.points());
+        let sealed = s.seals.is_some();
+        for i in 0..self.nodes.len() {
+            let nu = self.nodes[i];
+            if nu.depth == UNSEEN {
+                continue;
+            }
+            let u = self.vertex_of(link, i);
+            let ui = u as usize;
+            for h in starts[ui]..starts[ui + 1] {
+                let v = link[h as usize];
+                let vi = v as usize;
+                if v <= u || nu.parent == v {
+                    continue;
+                }
+                let j = self.at[vi];
+                if j == UNSEEN {
+                    continue;
+                }
+                let nv = self.nodes[j as usize];
+                if nv.depth == UNSEEN || nv.parent == u {
+                    continue;
+                }
+                // Both tree paths of one class across an edge of class zero (most pairs):
+                // the loop is null, known before anything is measured.
+                let row = ann.row(h);
+                if nu.cls == nv.cls && row.is_none() {
+                    continue;
+                }
+                let (cu, cv) = (nu.cls as usize * w, nv.cls as usize * w);
+                for (k, x) in x.iter_mut().enumerate() {
+                    *x = self.class[cu + k] ^ self.class[cv + k];
+                }
+                if let Some(r) = row {
+                    for (a, b) in x.iter_mut().zip(coords.row(r)) {
+                        *a ^= *b;
+                    }
+                }
+                let Some(family) = family_of(&coords.blocks, &x) else {
+                    continue;
+                };
+                let mut edge = distance(positions.get(ui), positions.get(vi));
+                if sealed {
+                    edge += seal_penalty(s, ui, vi);
+                }
+                let full = nu.dist + edge + nv.dist;
+                if full - 2.0 * nu.dist.min(nv.dist) >= limits[family] {
+                    // Even the largest cancellation leaves it too long.
+                    continue;
+                }
+                let length = full - 2.0 * self.nodes[self.ancestor(i, j as usize)].dist;
+                if length < limits[family] {
+                    emit(Found {
+                        family,
+                        class: &x,
+                        length,
+                        u,
+                        v,
+                    });
+                }
+            }
+        }
+        self.scratch = x;
+    }
+
+    /// The tree path from `x` up to the root, `x` first.
+    fn path_to_root(&self, mut x: u32) -> Vec<u32> {
+        let mut p = vec![x];
+        loop {
+            let n = self.nodes[self.at[x as usize] as usize];
+            if n.parent == UNSEEN {
+                break;
+            }
+            x = n.parent;
+            p.push(x);
+        }
+        p
+    }
+
+    /// The closed walk of the canonical loop of edge `(u, v)` in the tree at `root`, grown
+    /// only as far as `u` and `v`: from their common ancestor to `u`, the edge, and back
+    /// from `v`.
+    pub(super) fn walk(
+        &mut self,
+        s: &Surface,
+        ann: &Classes,
+        root: u32,
+        u: u32,
+        v: u32,
+    ) -> Vec<u32> {
+        self.grow(s, ann, None, root, f64::INFINITY, Some([u, v]));
+        let mut a = self.path_to_root(u);
+        let mut b = self.path_to_root(v);
+        // Drop the shared part above the common ancestor (keep the ancestor once).
+        while a.len() >= 2 && b.len() >= 2 && a[a.len() - 2] == b[b.len() - 2] {
+            a.pop();
+            b.pop();
+        }
+        a.reverse(); // ancestor .. u
+        a.extend(&b[..b.len() - 1]); // v .. just below the ancestor
+        crate::loops::walk::reduce(a)
+    }
+}
+
+/// A net of roots: every vertex within `delta` (along edges) of a root. Vertices are taken
+/// in id order (the sweep order, so roots come in height bands) and one becomes a root when
+/// no root so far is within `delta`; a multi-source Dijkstra from the roots so far, pruned
+/// where it does not bring a vertex closer, keeps each vertex's distance to the nearest.
+pub(super) fn net(s: &Surface, delta: f64) -> Vec<u32> {
+    let n = s.vertex_count();
+    let mut near: Array<f64> = s.store().filled(n, f64::INFINITY);
+    let mut heap = RadixHeap::default();
+    let mut roots = Vec::new();
+    let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
+    for v in 0..n {
+        if near[v] <= delta {
+            continue;
+        }
+        roots.push(v as u32);
+        heap.clear();
+        near[v] = 0.0;
+        heap.push(0.0, v as u32);
+        while let Some((d, x)) = heap.pop() {
+            let xi = x as usize;
+            if d > near[xi] {
+                continue;
+            }
+            for h in starts[xi]..starts[xi + 1] {
+                let y = link[h as usize];
+                let nd = d + edge_weight(s, x, y);
+                if nd <= delta && nd < near[y as usize] {
+                    near[y as usize] = nd;
+                    heap.push(nd, y);
+                }
+            }
+        }
+    }
+    roots
+}
