@@ -2,7 +2,7 @@
 """Writes the corpus of bad input files (tests/corpus/*) and EXPECTED.tsv.
 
 Each file is a small mesh with one defect; EXPECTED.tsv gives, for each, a phrase that the
-error message must contain. The files are committed; this script documents how they were
+error message must contain beyond the file's path (so never a part of the file's name). The files are committed; this script documents how they were
 made and remakes them (`python3 tests/corpus/make.py`). It uses only the standard library.
 """
 import gzip
@@ -85,7 +85,7 @@ write("non_manifold_edge.off", off(TWO_V, EDGE_F), "non-manifold edge")
 write("bowtie_vertex.off", off(BOW_V, BOW_F), "non-manifold vertex")
 write("moebius_band.off", off(MOB_V, MOB_F), "not orientable")
 write("projective_plane.off", off(RP2_V, RP2_F), "not orientable")
-write("empty.ply", b"", "empty")
+write("empty.ply", b"", "the file is empty")
 rng = random.Random(7)
 write("random_bytes.bin", bytes(rng.randrange(256) for _ in range(4096)), "not a PLY, OFF, OBJ or STL")
 write("unsupported_property_type.ply",
@@ -102,8 +102,8 @@ write("truncated_binary.stl", stl[:-20], "ends inside triangle 3")
 write("ascii_stl_short_facet.stl",
       "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid t\n",
       "needs 3 vertices")
-write("not_gzip.ply.gz", b"\x1f\x8b\x08\x00" + bytes(rng.randrange(256) for _ in range(64)), "gzip")
-write("truncated.off.gz", gzip.compress(off(TETRA_V, TETRA_F).encode(), mtime=0)[:-12], "gzip")
+write("not_gzip.ply.gz", b"\x1f\x8b\x08\x00" + bytes(rng.randrange(256) for _ in range(64)), "not valid gzip data")
+write("truncated.off.gz", gzip.compress(off(TETRA_V, TETRA_F).encode(), mtime=0)[:-12], "not valid gzip data")
 
 with open(os.path.join(HERE, "EXPECTED.tsv"), "w") as f:
     f.write("# file\tphrase the error message must contain (exit code 2, no output file)\n")

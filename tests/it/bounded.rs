@@ -16,7 +16,7 @@ const TINY: u64 = 64 << 10;
 
 #[test]
 fn bounded_results_are_byte_identical_on_every_shared_closed_mesh() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     for name in [
         "kitten",
         "rocker_arm",
@@ -64,6 +64,8 @@ fn a_bounded_lattice_passes_the_core_curve_checks() {
         polygons: s.faces.len() as u64,
     };
     let r = find_loops(&mesh, "lattice.ply".as_ref(), &LoopOptions::default()).unwrap();
+    assert!(store.stats().spilled > 0, "{:?}", store.stats());
+    assert_eq!(store.stats().fallbacks, 0);
     check_against_cores("bounded lattice 2x2x2", &s, &r);
 }
 

@@ -19,6 +19,16 @@ fn every_corpus_file_is_refused_with_exit_2_and_its_reason() {
         .map(|l| l.split_once('\t').expect("file<TAB>phrase"))
         .collect();
     assert!(cases.len() >= 20, "the corpus has {} cases", cases.len());
+    // Every file of the corpus (but the list and the script that makes them) is a case.
+    let mut on_disk: Vec<String> = std::fs::read_dir(corpus())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n != "EXPECTED.tsv" && n != "make.py")
+        .collect();
+    on_disk.sort();
+    let mut listed: Vec<String> = cases.iter().map(|(f, _)| f.to_string()).collect();
+    listed.sort();
+    assert_eq!(on_disk, listed, "the corpus files and EXPECTED.tsv's rows");
     let out = tempfile::tempdir().unwrap();
     let json = out.path().join("loops.json");
     let obj = out.path().join("loops.obj");
@@ -45,7 +55,13 @@ fn every_corpus_file_is_refused_with_exit_2_and_its_reason() {
             err.contains(file),
             "{file}: the message names the file: {err}"
         );
-        assert!(err.contains(phrase), "{file}: `{phrase}` missing in: {err}");
+        // The phrase must be in what the message says beyond the file's path, so that it
+        // cannot be met by the path alone.
+        let said = err.replace(input.to_str().unwrap(), "");
+        assert!(
+            said.contains(phrase),
+            "{file}: `{phrase}` missing in: {err}"
+        );
         let errors = err
             .lines()
             .filter(|l| !l.starts_with("hantun: warning:"))
@@ -111,6 +127,25 @@ fn run_loops(input: &Path, extra: &[&str], stdin: Option<&[u8]>) -> Vec<u8> {
     std::fs::read(&json).unwrap()
 }
 
+/// Asserts that the independent checker passes the loops file `json` on the mesh `input`.
+fn assert_verified(input: &Path, json: &[u8]) {
+    let out = tempfile::tempdir().unwrap();
+    let loops = out.path().join("loops.json");
+    std::fs::write(&loops, json).unwrap();
+    let r = hantun(
+        &["verify", input.to_str().unwrap(), loops.to_str().unwrap()],
+        None,
+    );
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}: verify says\n{}{}",
+        input.display(),
+        String::from_utf8_lossy(&r.stdout),
+        String::from_utf8_lossy(&r.stderr)
+    );
+}
+
 #[test]
 fn obj_stl_gzip_and_stdin_give_the_loops_of_the_ply() {
     let (positions, quads) = quad_torus();
@@ -148,7 +183,9 @@ fn obj_stl_gzip_and_stdin_give_the_loops_of_the_ply() {
     }
     let obj_path = dir.path().join("torus.obj");
     std::fs::write(&obj_path, &obj).unwrap();
-    assert_eq!(totals(&run_loops(&obj_path, &[], None)), reference, "OBJ");
+    let obj_json = run_loops(&obj_path, &[], None);
+    assert_eq!(totals(&obj_json), reference, "OBJ");
+    assert_verified(&obj_path, &obj_json);
 
     // STL, binary and ASCII: a soup of triangles (each quad split along one diagonal).
     let tris: Vec<[u32; 3]> = quads
@@ -197,6 +234,7 @@ fn obj_stl_gzip_and_stdin_give_the_loops_of_the_ply() {
     for path in [&stl_path, &ascii_path] {
         let json = run_loops(path, &[], None);
         assert_eq!(totals(&json), ply_tris, "{}", path.display());
+        assert_verified(path, &json);
         let v: serde_json::Value = serde_json::from_slice(&json).unwrap();
         let warned = v["warnings"].as_array().unwrap().iter().any(|w| {
             w.as_str().unwrap().contains(&format!(
@@ -213,9 +251,12 @@ fn obj_stl_gzip_and_stdin_give_the_loops_of_the_ply() {
     let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
     std::io::Write::write_all(&mut enc, &ply).unwrap();
     std::fs::write(&gz_path, enc.finish().unwrap()).unwrap();
-    assert_eq!(totals(&run_loops(&gz_path, &[], None)), reference, "gzip");
+    let gz_json = run_loops(&gz_path, &[], None);
+    assert_eq!(totals(&gz_json), reference, "gzip");
+    assert_verified(&gz_path, &gz_json);
     let stdin = run_loops(Path::new("-"), &["--format", "obj"], Some(obj.as_bytes()));
     assert_eq!(totals(&stdin), reference, "OBJ on stdin");
+    assert_verified(&obj_path, &stdin);
     let no_format = hantun(&["loops", "-", "-o", "-"], Some(b"\n\nnot a mesh\n"));
     assert_eq!(no_format.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&no_format.stderr).contains("--format"));

@@ -168,7 +168,7 @@ fn holes_that_touch_at_a_vertex_are_refused_by_name() {
 
 #[test]
 fn shared_open_meshes_are_sealed_and_certified() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     let out = tempfile::tempdir().unwrap();
     // bunny_scan_holes: genus 0 with 5 holes (MANIFEST.md): no loops, exit 0.
     let target = out.path().join("bunny.json");

@@ -289,7 +289,7 @@ fn read(dir: &std::path::Path, name: &str) -> Mesh {
 
 #[test]
 fn cup_intersects_itself_and_the_first_pair_is_a_real_crossing() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     let m = read(&dir, "cup.ply");
     let x = self_intersections(&m);
     assert!(
@@ -322,7 +322,7 @@ fn cup_intersects_itself_and_the_first_pair_is_a_real_crossing() {
 
 #[test]
 fn the_other_small_shared_meshes_are_embedded() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     // Small enough for the quadratic brute force; the larger ones are checked (without it)
     // by the next test.
     for name in [
@@ -344,7 +344,7 @@ fn the_other_small_shared_meshes_are_embedded() {
 
 #[test]
 fn the_larger_closed_shared_meshes_report_no_intersections() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     for name in [
         "kitten.ply",
         "rocker_arm.ply",
@@ -361,7 +361,7 @@ fn the_larger_closed_shared_meshes_report_no_intersections() {
 
 #[test]
 fn the_result_is_the_same_at_any_thread_count() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     let m = read(&dir, "dragon_vrip_res2_noisy.ply");
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -379,7 +379,7 @@ fn the_result_is_the_same_at_any_thread_count() {
 
 #[test]
 fn info_reports_self_intersections_and_can_skip_them() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     let cup = dir.join("cup.ply");
     let cup = cup.to_str().unwrap();
     let out = hantun(&["info", cup, "--json"], None);
@@ -406,7 +406,7 @@ fn info_reports_self_intersections_and_can_skip_them() {
 
 #[test]
 fn loops_warns_fails_or_ignores_on_a_self_intersecting_mesh() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     let cup = dir.join("cup.ply");
     let cup = cup.to_str().unwrap();
     let tmp = tempfile::tempdir().unwrap();
@@ -435,12 +435,25 @@ fn loops_warns_fails_or_ignores_on_a_self_intersecting_mesh() {
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out_path).unwrap()).unwrap();
     assert!(v["warnings"].to_string().contains("intersects face"));
 
+    // Ignored, the loops file is written anew, and it is the warned one without the warning.
+    std::fs::remove_file(&out_path).unwrap();
     let ignore = hantun(
         &["loops", cup, "-o", out, "--self-intersections", "ignore"],
         None,
     );
     assert!(ignore.status.success());
     assert!(!String::from_utf8_lossy(&ignore.stderr).contains("intersects"));
+    let ignored: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&out_path).unwrap()).unwrap();
+    let mut warned = v;
+    let warnings = warned["warnings"].as_array_mut().unwrap();
+    let before = warnings.len();
+    warnings.retain(|w| !w.as_str().unwrap().contains("intersects face"));
+    assert_eq!(warnings.len(), before - 1, "one self-intersection warning");
+    assert_eq!(
+        ignored, warned,
+        "ignored: the warned file without its warning"
+    );
 }
 
 #[test]

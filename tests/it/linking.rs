@@ -211,11 +211,24 @@ fn torus_meridian_is_a_handle_and_longitude_a_tunnel() {
     assert_walks_on_mesh(&s, &walks);
     let n = numbers(&s, &walks);
     check_numbers(&s, &walks, &n, true);
-    let f = n.forms().unwrap();
-    assert_eq!(
-        f,
-        linking::linking_forms(&s.positions, &s.faces, &walks).unwrap()
-    );
+    let f = linking::linking_forms(&s.positions, &s.faces, &walks).unwrap();
+    // The forms mod 2 against the core curves alone: plus[i][j] = Lk(c_i, c_j+),
+    // minus[i][j] = Lk(c_i, c_j-) = Lk(c_j, c_i+), and their sum is the intersection form.
+    let want = oracle_lk(&s, &walks);
+    let odd = |x: i64| x.rem_euclid(2) == 1;
+    let k = walks.len();
+    for i in 0..k {
+        for j in 0..k {
+            let (ij, ji) = (want[i * k + j], want[j * k + i]);
+            assert_eq!(f.plus.get(i, j), odd(ij), "plus[{i}][{j}]");
+            assert_eq!(f.minus.get(i, j), odd(ji), "minus[{i}][{j}]");
+            assert_eq!(
+                f.intersection.get(i, j),
+                odd(ij - ji),
+                "intersection[{i}][{j}]"
+            );
+        }
+    }
 
     for i in [0, 2, 3, 4, 5] {
         assert!(

@@ -205,7 +205,7 @@ fn lattice_of_genus_28() {
 
 #[test]
 fn shared_closed_meshes_give_g_handles_and_g_tunnels() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     for (name, g) in [
         ("kitten", 1),
         ("rocker_arm", 1),
@@ -255,8 +255,10 @@ fn shared_closed_meshes_give_g_handles_and_g_tunnels() {
         for l in r.handles.iter().chain(&r.tunnels) {
             assert_walks_on_edges(name, &mesh, l);
         }
-        // The independent checker agrees (cup intersects itself, so its classes are not
-        // defined; it must only run without a crash).
+        // The independent checker agrees. Cup intersects itself, so its classes are not
+        // defined, but the checker does not test embedding: it sees a self-intersection only
+        // where one blocks a push-off or makes its linking and intersection numbers disagree,
+        // and on cup neither happens, so it passes cup's loops too.
         let out = tempfile::tempdir().unwrap();
         let json = out.path().join("loops.json");
         let run = hantun(
@@ -278,15 +280,17 @@ fn shared_closed_meshes_give_g_handles_and_g_tunnels() {
             &["verify", path.to_str().unwrap(), json.to_str().unwrap()],
             None,
         );
-        if name != "cup" {
-            assert_eq!(
-                check.status.code(),
-                Some(0),
-                "{name}: verify says\n{}{}",
-                String::from_utf8_lossy(&check.stdout),
-                String::from_utf8_lossy(&check.stderr)
-            );
-        }
+        assert_eq!(
+            check.status.code(),
+            Some(0),
+            "{name}: verify says\n{}{}",
+            String::from_utf8_lossy(&check.stdout),
+            String::from_utf8_lossy(&check.stderr)
+        );
+        assert!(
+            String::from_utf8_lossy(&check.stdout).contains("result: passed"),
+            "{name}"
+        );
     }
 }
 
@@ -332,7 +336,7 @@ fn output_is_byte_identical_at_any_thread_count() {
 
 #[test]
 fn open_meshes_under_holes_error_and_non_manifold_meshes_are_refused_with_exit_2() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     let out = tempfile::tempdir().unwrap();
     for (name, words) in [
         ("bunny_scan_holes", "boundary"),

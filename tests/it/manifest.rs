@@ -57,7 +57,7 @@ fn parse_manifest(text: &str) -> Vec<Row> {
 
 #[test]
 fn info_agrees_with_the_manifest_on_every_shared_mesh() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     let rows = parse_manifest(&std::fs::read_to_string(dir.join("MANIFEST.md")).unwrap());
     assert!(rows.len() >= 15, "the manifest lists {} meshes", rows.len());
     for r in &rows {

@@ -72,7 +72,7 @@ fn reeb_graph_of_generated_shapes_has_g_cycles() {
 
 #[test]
 fn reeb_graph_of_shared_meshes_has_g_cycles() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     for name in [
         "eight",
         "3holes",

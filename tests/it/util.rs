@@ -10,21 +10,23 @@ use ply_rs::ply::{
 };
 use ply_rs::writer::Writer;
 
-/// The folder of shared real meshes (`../shared/meshes`, or `$HANTUN_SHARED_MESHES`), or
-/// `None` with a clear message on stderr when it is absent, so that the test can skip.
-pub fn shared_meshes() -> Option<PathBuf> {
+/// The folder of shared real meshes (`../shared/meshes`, or `$HANTUN_SHARED_MESHES`).
+///
+/// # Panics
+/// When the folder is absent: a test that needs the real meshes fails with a message saying
+/// where they were looked for, rather than pass without checking anything (`.ci/run` checks
+/// for the folder before the tests).
+pub fn shared_meshes() -> PathBuf {
     let dir = std::env::var_os("HANTUN_SHARED_MESHES")
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes"));
-    if dir.join("MANIFEST.md").is_file() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "SKIPPED: the shared meshes folder {} is absent (set HANTUN_SHARED_MESHES to run this test)",
-            dir.display()
-        );
-        None
-    }
+    assert!(
+        dir.join("MANIFEST.md").is_file(),
+        "this test needs the shared meshes, and {} has no MANIFEST.md: put the shared meshes \
+         folder at ../shared/meshes beside the checkout, or set HANTUN_SHARED_MESHES to it",
+        dir.display()
+    );
+    dir
 }
 
 /// Runs the `hantun` binary with `args`, feeding `stdin` when given.

@@ -663,7 +663,7 @@ fn orientation_is_the_checkers_own() {
 /// model, and a genus-3 scan with a hole whose faces are not consistently oriented.
 #[test]
 fn reference_loops_pass_on_shared_meshes() {
-    let Some(dir) = shared_meshes() else { return };
+    let dir = shared_meshes();
     let tmp = tempfile::tempdir().unwrap();
     for (name, genus) in [
         ("eight", 2),
