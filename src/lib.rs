@@ -67,6 +67,7 @@ pub mod pipeline;
 pub mod progress;
 pub mod reeb;
 pub mod render;
+pub mod schema;
 #[allow(unsafe_code)]
 pub mod storage;
 pub mod tighten;

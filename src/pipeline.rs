@@ -3,7 +3,7 @@
 //! Data flows one way: the mesh is split into components ([`crate::topology`]); each closed
 //! component is swept ([`crate::reeb`]), its Reeb graph's cycle basis lifted to loops
 //! ([`crate::loops`]), and those loops classified by linking numbers
-//! ([`crate::loops::classify`]). The result is the loops file ([`crate::output`]).
+//! ([`crate::loops::classify`]). The result is the loops file ([`crate::schema`]).
 
 use std::path::Path;
 
@@ -12,9 +12,9 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::loops::{self, classify, walk};
 use crate::mesh::{CompactMesh, Mesh};
-use crate::output::{ComponentReport, HoleReport, InputSummary, Loop, LoopsFile, FORMAT};
 use crate::progress::{Observer, Phase, Silent};
 use crate::reeb::{self, sweep};
+use crate::schema::{ComponentReport, HoleReport, InputSummary, Loop, LoopsFile, FORMAT};
 use crate::storage::Array;
 use crate::tighten::{self, TightenOptions};
 use crate::topology::holes::{self, Hole, HolePolicy, Seals};

@@ -371,7 +371,7 @@ fn remove_on_interrupt(store: &Store) {
     });
 }
 
-fn print_stats(s: &hantun::output::RunStats) {
+fn print_stats(s: &hantun::schema::RunStats) {
     let mib = |b: u64| b as f64 / (1 << 20) as f64;
     let mut err = io::stderr().lock();
     let _ = writeln!(
@@ -500,7 +500,7 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         // Figures up to here; the JSON itself is written after.
         let (phases, peak_anon) = monitor.finish();
         let st = store.stats();
-        let stats = hantun::output::RunStats {
+        let stats = hantun::schema::RunStats {
             threads: rayon::current_num_threads(),
             memory_budget: budget,
             seconds: start.elapsed().as_secs_f64(),
@@ -536,7 +536,7 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
             let _ = writeln!(err, "hantun: warning: {w}");
         }
         for c in &result.components {
-            let total = |loops: &[hantun::output::Loop]| -> (usize, f64) {
+            let total = |loops: &[hantun::schema::Loop]| -> (usize, f64) {
                 let mine: Vec<_> = loops
                     .iter()
                     .filter(|l| l.component == c.component)

@@ -11,8 +11,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use hantun::output::PhaseStats;
 use hantun::progress::{Observer, Phase};
+use hantun::schema::PhaseStats;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 
 /// A `/proc/self/status` field in bytes (0 when unavailable).

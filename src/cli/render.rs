@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 
 use hantun::render::{Axis, RenderOptions};
-use hantun::{input, verify, Error};
+use hantun::schema::ParsedLoops;
+use hantun::{input, Error};
 
 use super::Failure;
 
@@ -89,7 +90,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         }
     }
     let mesh = input::read_mesh(&args.mesh)?;
-    let loops = verify::LoopsFile::read(&args.loops)?;
+    let loops = ParsedLoops::read(&args.loops)?;
     hantun::render::render_to_file(&mesh, &loops, &options, &args.output)?;
     Ok(())
 }

@@ -5,7 +5,8 @@ use std::fmt::Write as _;
 use std::io::{self, Write};
 use std::path::Path;
 
-use hantun::verify::{self, LoopsFile, Report};
+use hantun::schema::ParsedLoops;
+use hantun::verify::{self, Report};
 use hantun::{input, Error};
 
 use super::{stdout_failure, Failure};
@@ -24,7 +25,7 @@ pub fn run(
             what: "the mesh and the loops cannot both come from standard input".into(),
         }));
     }
-    let file = LoopsFile::read(loops)?;
+    let file = ParsedLoops::read(loops)?;
     let store = hantun::storage::Store::in_memory();
     let (mut m, _) = input::read(mesh, format.map(input::Format::from), &store)?;
     if weld {

@@ -40,12 +40,8 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
-use crate::verify::{Family, LoopsFile};
+use crate::schema::{Family, ParsedLoops, HANDLE_COLOR, TUNNEL_COLOR};
 
-/// The color of handle loops: orange (Okabe-Ito).
-pub const HANDLE_COLOR: [u8; 3] = [230, 159, 0];
-/// The color of tunnel loops: blue (Okabe-Ito).
-pub const TUNNEL_COLOR: [u8; 3] = [0, 114, 178];
 /// The background color.
 pub const BACKGROUND: [u8; 3] = [255, 255, 255];
 
@@ -340,21 +336,21 @@ struct Overlay<'a> {
 ///
 /// # Example
 /// ```
-/// use hantun::{input, render, verify};
+/// use hantun::{input, render, schema};
 /// // A tetrahedron with one "loop" around three of its vertices.
 /// let off = b"OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
 /// let mesh = input::read_bytes(off, "tetra.off".as_ref(), None)?;
 /// let json = br#"{"handles": [{"component": 0, "vertices": [1, 2, 3]}], "tunnels": []}"#;
-/// let loops = verify::LoopsFile::parse(json, "l.json".as_ref())?;
+/// let loops = schema::ParsedLoops::parse(json, "l.json".as_ref())?;
 /// let options = render::RenderOptions { width: 300, height: 100, ..Default::default() };
 /// let image = render::render(&mesh, &loops, &options)?;
 /// assert_eq!((image.width, image.height), (300, 100));
-/// assert!(image.rgb.chunks(3).any(|p| p == render::HANDLE_COLOR));
+/// assert!(image.rgb.chunks(3).any(|p| p == schema::HANDLE_COLOR));
 /// let png = image.to_png()?;
 /// assert_eq!(&png[1..4], b"PNG");
 /// # Ok::<(), hantun::Error>(())
 /// ```
-pub fn render(mesh: &Mesh, loops: &LoopsFile, options: &RenderOptions) -> Result<Image> {
+pub fn render(mesh: &Mesh, loops: &ParsedLoops, options: &RenderOptions) -> Result<Image> {
     options.validate()?;
     let n = mesh.positions.len();
     let mut overlays = Vec::with_capacity(loops.loops.len());
@@ -461,7 +457,7 @@ pub fn render(mesh: &Mesh, loops: &LoopsFile, options: &RenderOptions) -> Result
 /// As [`render`]; [`Error::Write`] when the file cannot be written.
 pub fn render_to_file(
     mesh: &Mesh,
-    loops: &LoopsFile,
+    loops: &ParsedLoops,
     options: &RenderOptions,
     path: &Path,
 ) -> Result<()> {

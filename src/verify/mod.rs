@@ -37,8 +37,6 @@
 //! number of basis push-off segments near a loop segment in projection (a 2D grid). Memory:
 //! the annotation (O(g F) bits) and the push-offs (O(B + L) points).
 
-pub mod loops_file;
-
 mod geom;
 mod link;
 mod pushoff;
@@ -52,7 +50,7 @@ use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 use crate::topology;
 
-pub use loops_file::{Family, LoopSpec, LoopsFile};
+use crate::schema::{Family, LoopSpec, ParsedLoops};
 
 use geom::{norm, sub, TriangleGrid, V3};
 use pushoff::{push_off, Side};
@@ -120,7 +118,7 @@ pub struct FamilyReport {
 
 /// One component of the mesh.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct ComponentReport {
+pub struct ComponentCheck {
     /// Its number (see [`crate::topology::components`]).
     pub component: u64,
     /// Its genus (of the surface with holes sealed); `null` when undefined.
@@ -143,7 +141,7 @@ pub struct Report {
     /// Every component passed.
     pub passed: bool,
     /// Every component, in order.
-    pub components: Vec<ComponentReport>,
+    pub components: Vec<ComponentCheck>,
     /// Every loop: the handles, then the tunnels, in file order.
     pub loops: Vec<LoopReport>,
     /// Why it did not pass, one sentence each (empty when it passed).
@@ -169,11 +167,11 @@ struct Walked {
 ///
 /// # Example
 /// ```
-/// use hantun::{pipeline, verify};
+/// use hantun::{pipeline, schema, verify};
 /// let shape = hantun_gen::torus(&hantun_gen::TorusParams::default());
 /// let mesh = hantun::Mesh { positions: shape.positions.into(), triangles: shape.faces.into(), polygons: 0 };
 /// let loops = pipeline::find_loops(&mesh, "torus.ply".as_ref(), &Default::default())?;
-/// let file = verify::LoopsFile::parse(loops.to_json()?.as_bytes(), "torus.json".as_ref())?;
+/// let file = schema::ParsedLoops::parse(loops.to_json()?.as_bytes(), "torus.json".as_ref())?;
 /// let report = verify::verify(&mesh, &file)?;
 /// assert!(report.passed, "{:?}", report.problems);
 ///
@@ -182,11 +180,11 @@ struct Walked {
 ///     r#"{{"handles": [{{"component": 0, "vertices": {:?}}}], "tunnels": [{{"component": 0, "vertices": {:?}}}]}}"#,
 ///     loops.tunnels[0].cycles[0], loops.handles[0].cycles[0]
 /// );
-/// let file = verify::LoopsFile::parse(swapped.as_bytes(), "swapped.json".as_ref())?;
+/// let file = schema::ParsedLoops::parse(swapped.as_bytes(), "swapped.json".as_ref())?;
 /// assert!(!verify::verify(&mesh, &file)?.passed);
 /// # Ok::<(), hantun::Error>(())
 /// ```
-pub fn verify(mesh: &Mesh, file: &LoopsFile) -> Result<Report> {
+pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
     let info = topology::analyze(mesh);
     let labels = topology::components(mesh);
     let nc = labels.count as usize;
@@ -396,7 +394,7 @@ pub fn verify(mesh: &Mesh, file: &LoopsFile) -> Result<Report> {
             }
             _ => true,
         };
-        components.push(ComponentReport {
+        components.push(ComponentCheck {
             component: c as u64,
             genus: ci.genus,
             checked: ci.genus.is_some(),
@@ -708,7 +706,7 @@ fn classify(surf: &Surface, loops: &[(&Walked, String)]) -> Result<Vec<LoopClass
 ///
 /// # Complexity
 /// As [`verify`] of 2g loops per component, the fundamental cycles.
-pub fn reference_loops(mesh: &Mesh, path: &std::path::Path) -> Result<LoopsFile> {
+pub fn reference_loops(mesh: &Mesh, path: &std::path::Path) -> Result<ParsedLoops> {
     let info = topology::analyze(mesh);
     let labels = topology::components(mesh);
     let needed: Vec<bool> = info
@@ -774,7 +772,7 @@ pub fn reference_loops(mesh: &Mesh, path: &std::path::Path) -> Result<LoopsFile>
         }
     }
     loops.sort_by_key(|l| l.family == Family::Tunnel);
-    Ok(LoopsFile {
+    Ok(ParsedLoops {
         path: path.into(),
         components: Some(
             info.per_component
@@ -800,7 +798,7 @@ mod tests {
         }
     }
 
-    fn file(handles: &[Vec<u32>], tunnels: &[Vec<u32>]) -> LoopsFile {
+    fn file(handles: &[Vec<u32>], tunnels: &[Vec<u32>]) -> ParsedLoops {
         let mut loops = Vec::new();
         for (family, list) in [(Family::Handle, handles), (Family::Tunnel, tunnels)] {
             for (index, w) in list.iter().enumerate() {
@@ -812,7 +810,7 @@ mod tests {
                 });
             }
         }
-        LoopsFile {
+        ParsedLoops {
             path: PathBuf::from("t.json"),
             components: None,
             loops,

@@ -3,8 +3,8 @@
 //! the handles' linking matrix with the interior cores has rank g; symmetrically for tunnels.
 //! Linking numbers here come from `hantun_gen::check` (an exact crossing count).
 
-use hantun::output::{Loop, LoopsFile};
 use hantun::pipeline::{find_loops, LoopOptions};
+use hantun::schema::{Loop, LoopsFile};
 use hantun::Mesh;
 use hantun_gen::{check, GridParams, KnotParams, Shape, TorusParams};
 

@@ -4,8 +4,9 @@
 
 use std::path::Path;
 
-use hantun::render::{self, Axis, RenderOptions, HANDLE_COLOR, TUNNEL_COLOR};
-use hantun::{verify, Mesh};
+use hantun::render::{self, Axis, RenderOptions};
+use hantun::schema::{ParsedLoops, HANDLE_COLOR, TUNNEL_COLOR};
+use hantun::Mesh;
 use hantun_gen::TorusParams;
 use ply_rs::ply::{DefaultElement, Property};
 
@@ -127,7 +128,7 @@ fn every_view_of_a_torus_shows_handle_tunnel_surface_and_background() {
 
 /// A square plate (two triangles, z = 0, 10 x 10) and two square loops of isolated
 /// vertices: a handle 0.5 below the plate and a tunnel 0.5 above it.
-fn plate_and_loops(with_plate: bool) -> (Mesh, verify::LoopsFile) {
+fn plate_and_loops(with_plate: bool) -> (Mesh, ParsedLoops) {
     let mut positions = vec![
         [-5.0, -5.0, 0.0],
         [5.0, -5.0, 0.0],
@@ -152,7 +153,7 @@ fn plate_and_loops(with_plate: bool) -> (Mesh, verify::LoopsFile) {
     };
     let json = br#"{"handles": [{"component": 0, "vertices": [4, 5, 6, 7]}],
                     "tunnels": [{"component": 0, "vertices": [8, 9, 10, 11]}]}"#;
-    let loops = verify::LoopsFile::parse(json, "l.json".as_ref()).unwrap();
+    let loops = ParsedLoops::parse(json, "l.json".as_ref()).unwrap();
     (mesh, loops)
 }
 
@@ -193,7 +194,7 @@ fn the_png_is_the_same_at_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
     let (mesh, loops) = torus_with_loops(dir.path());
     let mesh = hantun::input::read_mesh(mesh.as_ref()).unwrap();
-    let loops = verify::LoopsFile::read(loops.as_ref()).unwrap();
+    let loops = ParsedLoops::read(loops.as_ref()).unwrap();
     let options = RenderOptions {
         width: 480,
         height: 180,

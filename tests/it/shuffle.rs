@@ -4,7 +4,8 @@
 //! gives loops that the independent checker certifies, of the same total lengths.
 
 use hantun::pipeline::{find_loops, LoopOptions};
-use hantun::verify::{self, LoopsFile};
+use hantun::schema::ParsedLoops;
+use hantun::verify;
 use hantun::Mesh;
 use hantun_gen::{GridParams, Shape, TorusParams};
 use proptest::prelude::*;
@@ -43,10 +44,10 @@ fn mesh_of(positions: Vec<[f64; 3]>, faces: Vec<[u32; 3]>) -> Mesh {
 fn certified_totals(mesh: &Mesh, name: &str) -> (f64, f64) {
     let r = find_loops(mesh, name.as_ref(), &LoopOptions::default())
         .unwrap_or_else(|e| panic!("{name}: {e}"));
-    let file = LoopsFile::parse(r.to_json().unwrap().as_bytes(), name.as_ref()).unwrap();
+    let file = ParsedLoops::parse(r.to_json().unwrap().as_bytes(), name.as_ref()).unwrap();
     let report = verify::verify(mesh, &file).unwrap();
     assert!(report.passed, "{name}: the checker refuses the loops");
-    let sum = |l: &[hantun::output::Loop]| l.iter().map(|x| x.length).sum::<f64>();
+    let sum = |l: &[hantun::schema::Loop]| l.iter().map(|x| x.length).sum::<f64>();
     (sum(&r.handles), sum(&r.tunnels))
 }
 

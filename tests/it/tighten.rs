@@ -1,8 +1,9 @@
 //! Step 6: tightening keeps the family's class and finds the short loops.
 
+use hantun::schema::Family;
 use hantun::tighten::{tighten, Classes, TightenOptions};
 use hantun::topology::{components, surface::Surface};
-use hantun::verify::{self, Family};
+use hantun::verify;
 use hantun::Mesh;
 use hantun_gen::{Shape, TorusParams};
 
