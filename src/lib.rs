@@ -58,6 +58,7 @@
 
 pub mod annotation;
 pub mod error;
+mod geometry;
 pub mod input;
 pub mod linking;
 pub mod loops;

@@ -30,8 +30,8 @@
 
 use rayon::prelude::*;
 
-use super::surface::{cross, dot, norm, scale, V3};
 use crate::error::{Error, Result};
+use crate::geometry::{cross, dot, norm, scale, V3};
 
 /// Snapped coordinates span `[0, 2^SNAP_BITS]`: differences fit in 51 bits and products of
 /// two differences in 102, well inside `i128`.

@@ -70,9 +70,10 @@ pub mod z2;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::geometry::V3;
 use crate::mesh::Points;
 pub use crossings::GridStats;
-use surface::{Corners, Crossing, Rotation, V3};
+use surface::{Corners, Crossing, Rotation};
 pub use z2::{BitMatrix, BitVec};
 
 /// The three linking forms of `m` cycles `c_0..c_{m-1}`, as `m x m` matrices over Z2.
@@ -426,7 +427,7 @@ pub fn push_offs(
 ) -> Result<Vec<PushOff>> {
     let positions = Points::from(positions);
     let prep = prepare(positions, Faces::Triangles(triangles), cycles)?;
-    let back = |v: &V3| surface::add(*v, prep.center);
+    let back = |v: &V3| crate::geometry::add(*v, prep.center);
     (0..cycles.len())
         .into_par_iter()
         .map(|c| {

@@ -9,33 +9,8 @@
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::geometry::{add, cross, norm, scale, sub, V3};
 use crate::mesh::Points;
-
-/// A point or vector in space.
-pub(super) type V3 = [f64; 3];
-
-pub(super) fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-pub(super) fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-pub(super) fn scale(a: V3, s: f64) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-pub(super) fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-pub(super) fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-pub(super) fn norm(a: V3) -> f64 {
-    dot(a, a).sqrt()
-}
 
 /// The undirected edge `{a, b}` as one key, smaller vertex in the high half.
 #[inline]

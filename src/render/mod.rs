@@ -39,6 +39,7 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::geometry::{add, cross, dot, scale, sub, V3};
 use crate::mesh::Mesh;
 use crate::schema::{Family, ParsedLoops, HANDLE_COLOR, TUNNEL_COLOR};
 
@@ -251,27 +252,6 @@ pub fn tiles(options: &RenderOptions) -> Vec<Tile> {
         .collect()
 }
 
-type V3 = [f64; 3];
-
-fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn scale(a: V3, s: f64) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
 fn normalize(a: V3) -> V3 {
     let l = dot(a, a).sqrt();
     if l > 0.0 {

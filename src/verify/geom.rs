@@ -1,42 +1,7 @@
-//! Small vector helpers, a uniform grid of triangles, and a conservative triangle-triangle
-//! intersection test: what the push-off certification needs.
+//! A uniform grid of triangles and a conservative triangle-triangle intersection test: what
+//! the push-off certification needs (the vector helpers are the crate's `geometry` module).
 
-pub(super) type V3 = [f64; 3];
-
-#[inline]
-pub(super) fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-#[inline]
-pub(super) fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-pub(super) fn scale(a: V3, s: f64) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-#[inline]
-pub(super) fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline]
-pub(super) fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-pub(super) fn norm(a: V3) -> f64 {
-    dot(a, a).sqrt()
-}
-/// `a / |a|`, or `None` for a zero (or non-finite) vector.
-#[inline]
-pub(super) fn unit(a: V3) -> Option<V3> {
-    let n = norm(a);
-    (n > 0.0 && n.is_finite()).then(|| scale(a, 1.0 / n))
-}
+pub(super) use crate::geometry::{add, cross, dot, norm, scale, sub, unit, V3};
 
 /// Axis-aligned box `[lo, hi]`.
 #[derive(Debug, Clone, Copy)]

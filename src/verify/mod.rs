@@ -7,6 +7,18 @@
 //! orientation, push-offs and linking numbers, so that a bug in the pipeline cannot hide
 //! itself by being repeated here.
 //!
+//! # What it shares, and what it must not
+//! It may use what states facts about the input rather than computing the answer: the mesh
+//! ([`crate::mesh`], as [`crate::input`] reads it), the loops file's schema
+//! ([`crate::schema`]), the mesh analysis of `hantun info` ([`crate::topology::analyze`],
+//! [`crate::topology::components`], union-find), the edge annotation
+//! ([`crate::annotation`], a tree-cotree computation of its own, which the pipeline uses
+//! only for tightening), and plain 3-vector arithmetic (the crate's `geometry` module). It must not use the steps that produce the loops or decide their
+//! classes: the Reeb sweep ([`crate::reeb`]), the lifted loops ([`crate::loops`]), the
+//! linking engine ([`crate::linking`]: push-offs, crossing counts, linking numbers, Z2
+//! algebra), tightening ([`crate::tighten`]) or the pipeline. Its own versions of these are
+//! in its submodules (`surface`, `pushoff`, `link`, `geom`).
+//!
 //! # What is checked
 //! Per closed component M of genus g (holes sealed with a vertex at each boundary's
 //! centroid, as the pipeline does; I and O are the inside and outside of M alone):
