@@ -10,7 +10,8 @@
 //! Data flows one way through one module per stage ([`pipeline::find_loops`] runs them all,
 //! each closed component in parallel):
 //!
-//! 1. [`input`]: read PLY (ASCII and binary) and OFF, from a memory map, into a [`Mesh`].
+//! 1. [`input`]: read PLY (ASCII and binary), OFF, OBJ and STL, each optionally
+//!    gzip-compressed, from a memory map, into a [`Mesh`].
 //! 2. [`topology`]: edges, components, boundary, manifoldness, orientation, genus
 //!    (`hantun info`); each closed component becomes an oriented surface with its vertices
 //!    renumbered in height order.
@@ -21,9 +22,11 @@
 //!    forms (Step 5).
 //! 5. [`linking`]: linking numbers of the loops with pushed-off copies, intersection
 //!    numbers, linear algebra over Z2 (Step 4 and Step 5's matrices).
-//! 6. [`tighten`]: shortest-path trees and homology classes ([`annotation`]) that make the
-//!    loops short (Step 6, the paper's Algorithm 2).
-//! 7. [`output`]: the `hantun-loops/1` JSON, OBJ and PLY views, atomic writes.
+//! 6. [`tighten`]: shortest-path trees and homology classes (tree-cotree annotations on the
+//!    rotation system) that make the loops short (Step 6, the paper's Algorithm 2).
+//! 7. [`pipeline`] maps the loops back to input vertex ids into a [`schema::LoopsFile`], the
+//!    `hantun-loops/1` document ([`schema`]: its types, JSON, and reading it back);
+//!    [`output`] writes its OBJ and PLY views, and every file atomically.
 //!
 //! Every array of the mesh's size lives in a [`storage::Store`]: on the heap within a
 //! memory budget, beyond it in memory-mapped spill files, so that a mesh larger than memory
@@ -31,11 +34,12 @@
 //!
 //! Beside the pipeline:
 //! - [`annotation`]: the Z2 homology class of every edge (tree-cotree), so that the class of
-//!   any cycle is a XOR of bit vectors; used by tightening and by the checker.
+//!   any cycle is a XOR of bit vectors; used by the checker.
 //! - [`verify`]: `hantun verify`, a checker of loops files that shares no code with the
 //!   sweep or the pipeline's linking numbers: its own basis of H1, orientation, push-offs
 //!   and exact linking numbers, each checked against intersection numbers.
 //! - [`render`]: `hantun render`, pictures of the loops on the shaded mesh, drawn on the CPU.
+//! - `geometry` (crate-private): the 3-vector helpers of `linking`, `verify` and `render`.
 //! - [`progress`]: the phases of a run and the observer that reports them.
 //!
 //! ## Memory maps
