@@ -39,13 +39,10 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::geometry::{add, cross, dot, scale, sub, V3};
 use crate::mesh::Mesh;
-use crate::verify::{Family, LoopsFile};
+use crate::schema::{Family, ParsedLoops, HANDLE_COLOR, TUNNEL_COLOR};
 
-/// The color of handle loops: orange (Okabe-Ito).
-pub const HANDLE_COLOR: [u8; 3] = [230, 159, 0];
-/// The color of tunnel loops: blue (Okabe-Ito).
-pub const TUNNEL_COLOR: [u8; 3] = [0, 114, 178];
 /// The background color.
 pub const BACKGROUND: [u8; 3] = [255, 255, 255];
 
@@ -255,27 +252,6 @@ pub fn tiles(options: &RenderOptions) -> Vec<Tile> {
         .collect()
 }
 
-type V3 = [f64; 3];
-
-fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn scale(a: V3, s: f64) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
 fn normalize(a: V3) -> V3 {
     let l = dot(a, a).sqrt();
     if l > 0.0 {
@@ -340,21 +316,21 @@ struct Overlay<'a> {
 ///
 /// # Example
 /// ```
-/// use hantun::{input, render, verify};
+/// use hantun::{input, render, schema};
 /// // A tetrahedron with one "loop" around three of its vertices.
 /// let off = b"OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
 /// let mesh = input::read_bytes(off, "tetra.off".as_ref(), None)?;
 /// let json = br#"{"handles": [{"component": 0, "vertices": [1, 2, 3]}], "tunnels": []}"#;
-/// let loops = verify::LoopsFile::parse(json, "l.json".as_ref())?;
+/// let loops = schema::ParsedLoops::parse(json, "l.json".as_ref())?;
 /// let options = render::RenderOptions { width: 300, height: 100, ..Default::default() };
 /// let image = render::render(&mesh, &loops, &options)?;
 /// assert_eq!((image.width, image.height), (300, 100));
-/// assert!(image.rgb.chunks(3).any(|p| p == render::HANDLE_COLOR));
+/// assert!(image.rgb.chunks(3).any(|p| p == schema::HANDLE_COLOR));
 /// let png = image.to_png()?;
 /// assert_eq!(&png[1..4], b"PNG");
 /// # Ok::<(), hantun::Error>(())
 /// ```
-pub fn render(mesh: &Mesh, loops: &LoopsFile, options: &RenderOptions) -> Result<Image> {
+pub fn render(mesh: &Mesh, loops: &ParsedLoops, options: &RenderOptions) -> Result<Image> {
     options.validate()?;
     let n = mesh.positions.len();
     let mut overlays = Vec::with_capacity(loops.loops.len());
@@ -461,7 +437,7 @@ pub fn render(mesh: &Mesh, loops: &LoopsFile, options: &RenderOptions) -> Result
 /// As [`render`]; [`Error::Write`] when the file cannot be written.
 pub fn render_to_file(
     mesh: &Mesh,
-    loops: &LoopsFile,
+    loops: &ParsedLoops,
     options: &RenderOptions,
     path: &Path,
 ) -> Result<()> {
