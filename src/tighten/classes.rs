@@ -114,6 +114,28 @@ fn source(s: &Surface, h: u32) -> u32 {
 }
 
 impl Classes {
+    /// The same classes on a copy of the surface whose half-edges are renumbered:
+    /// `old(h)` is the old half-edge of new half-edge `h`, for `h < half_edges`.
+    pub(crate) fn renumbered(&self, half_edges: usize, old: impl Fn(u32) -> u32) -> Classes {
+        let mut nonzero = RankedBits::new(half_edges);
+        let mut rows = Vec::new();
+        for h in 0..half_edges as u32 {
+            if let Some(r) = self.row(old(h)) {
+                nonzero.set(h);
+                rows.push(r as u32);
+            }
+        }
+        nonzero.seal();
+        Classes {
+            genus: self.genus,
+            words: self.words,
+            nonzero,
+            row: self.row.store().from_vec(rows),
+            table: self.table.clone(),
+            zero: self.zero.clone(),
+        }
+    }
+
     /// The classes of the edges of `s`, with its arrays from `s`'s store.
     ///
     /// # Panics

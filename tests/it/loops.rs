@@ -224,30 +224,31 @@ fn shared_closed_meshes_give_g_handles_and_g_tunnels() {
         let mesh = hantun::input::read_mesh(&path).unwrap();
         let r = find_loops(&mesh, &path, &LoopOptions::default())
             .unwrap_or_else(|e| panic!("{name}: {e}"));
-        // The original program's best valid run of three (handle total, tunnel total),
-        // measured on this machine (issue 4); ours must not be longer, within 0.1%.
+        // The original program's shortest valid run seen in 13 runs on the project machine
+        // (handle total, tunnel total; issue 18); ours must not be longer (the figures are
+        // rounded to 4-5 digits).
         let original = match name {
-            "eight" => Some((2.2505, 3.6739)),
-            "3holes" => Some((2.4114, 1.4839)),
-            "casting" => Some((2.1793, 2.0117)),
+            "eight" => Some((2.2505, 3.5853)),
+            "3holes" => Some((2.4099, 1.4805)),
+            "casting" => Some((2.1729, 2.0116)),
             "kitten" => Some((0.5004, 1.5171)),
             "rocker_arm" => Some((0.7246, 0.8005)),
             "fertility" => Some((186.79, 706.40)),
             "heptoroid" => Some((33.362, 119.79)),
-            "boot" => Some((0.1841, 0.3074)),
-            "botijo" => Some((84.634, 303.66)),
-            "rolling_stage" => Some((9.3904, 7.5645)),
+            "boot" => Some((0.1797, 0.3069)),
+            "botijo" => Some((84.155, 303.66)),
+            "rolling_stage" => Some((9.3819, 7.5105)),
             _ => None,
         };
         if let Some((h, t)) = original {
             let sum = |l: &[Loop]| l.iter().map(|x| x.length).sum::<f64>();
             let (ours_h, ours_t) = (sum(&r.handles), sum(&r.tunnels));
             assert!(
-                ours_h <= h * 1.001,
+                ours_h <= h * 1.0002,
                 "{name}: handles {ours_h} vs the original's {h}"
             );
             assert!(
-                ours_t <= t * 1.001,
+                ours_t <= t * 1.0002,
                 "{name}: tunnels {ours_t} vs the original's {t}"
             );
         }

@@ -1,7 +1,7 @@
 //! Step 6: tightening keeps the family's class and finds the short loops.
 
 use hantun::schema::Family;
-use hantun::tighten::{tighten, Classes, TightenOptions};
+use hantun::tighten::{tighten, tighten_families, Classes, TightenMode, TightenOptions};
 use hantun::topology::{components, surface::Surface};
 use hantun::verify;
 use hantun::Mesh;
@@ -71,4 +71,52 @@ fn torus_loops_tighten_to_the_meridian_and_the_inner_longitude() {
         "tunnel {} vs inner longitude {inner}",
         t[0]
     );
+}
+
+/// The default roots (a net, then the loops' vertices) against every vertex as a root, on a
+/// genus-3 plate: the exhaustive mode is never longer (it holds every canonical loop), and
+/// the default comes within 1 % of it, family by family.
+#[test]
+fn the_default_is_within_one_percent_of_exhaustive_tightening() {
+    let shape = hantun_gen::plate(&hantun_gen::GridParams {
+        spacing: 8,
+        thickness: 4,
+        ..hantun_gen::GridParams::plate(3, 1)
+    });
+    let mesh = mesh_of(&shape);
+    let reference = verify::reference_loops(&mesh, "t".as_ref()).unwrap();
+    let surface = Surface::extract(&mesh, &components(&mesh), 0, "t".as_ref()).unwrap();
+    let ann = Classes::new(&surface);
+    let families: Vec<Vec<Vec<Vec<u32>>>> = [Family::Handle, Family::Tunnel]
+        .into_iter()
+        .map(|f| {
+            reference
+                .loops
+                .iter()
+                .filter(|l| l.family == f)
+                .map(|l| l.cycles.clone())
+                .collect()
+        })
+        .collect();
+    let seeds: Vec<u32> = families.iter().flatten().map(|l| l[0][0]).collect();
+    let run = |mode| {
+        let options = TightenOptions {
+            mode,
+            ..Default::default()
+        };
+        let silent = hantun::progress::Silent;
+        tighten_families(&surface, &ann, &families, &seeds, &options, &silent)
+    };
+    let (fast, exhaustive) = (run(TightenMode::Fast), run(TightenMode::Exhaustive));
+    for (f, e) in fast.iter().zip(&exhaustive) {
+        assert_eq!(f.loops.len(), 3);
+        assert!(
+            e.after <= f.after * (1.0 + 1e-9),
+            "{} vs {}",
+            e.after,
+            f.after
+        );
+        assert!(f.after <= e.after * 1.01, "{} vs {}", f.after, e.after);
+        assert!(f.after < f.before);
+    }
 }
