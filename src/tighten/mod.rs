@@ -23,8 +23,14 @@
 //! grow; at that point the result is a fixed point with this guarantee: **every tight loop
 //! of the exhaustive answer (below) is among the candidates, so when the exhaustive answer
 //! consists of tight loops, the default mode returns a family of the same total length.**
-//! Without tightness the guarantee is void; on every shared mesh the default comes within
-//! 1 % of the exhaustive answer (docs/benchmarks.md has the table and the command).
+//! Without tightness the guarantee is void; on every shared mesh where the exhaustive mode
+//! was run the default comes within 0.1 % of it (docs/benchmarks.md has the table and the
+//! command). The default takes the roots along a loop every `refine_spacing * R`, not at
+//! every vertex, and then every vertex within that spacing of each root whose tree found a
+//! chosen loop (coarse to fine), so the guarantee above holds for `refine_spacing = 0`.
+//!
+//! `HANTUN_TIGHTEN_DEBUG=1` prints each batch of trees on stderr (roots, radius, settled
+//! vertices, seconds), for benchmarks.
 //!
 //! The first round starts from Step 5's loops, which are long: a lock step of all roots at
 //! one radius `R` that doubles (roots spread along the loops every `spacing * R`, plus
