@@ -3,11 +3,11 @@
 //! Handles span a g-dimensional subspace H of H1(M), tunnels a subspace T, and H1(M) =
 //! H + T. Shortest-path trees from a set of roots give canonical loops (an edge `(u, v)` off
 //! the tree and the tree paths to `u` and `v`; the part the two paths share cancels, see
-//! [`tree`]); a loop whose class lies in H is a handle candidate, one in T a tunnel
+//! `tree`); a loop whose class lies in H is a handle candidate, one in T a tunnel
 //! candidate, one in neither is dropped. Per family, with the current loops among the
 //! candidates, the first g independent candidates by length are the next family (the
 //! matroid greedy: the shortest basis of the family's subspace that the candidates hold).
-//! One tree serves both families ([`coords`]).
+//! One tree serves both families (`coords`).
 //!
 //! # Which roots
 //! The intersection form pairs H and T perfectly and vanishes on each (H and T are
