@@ -268,9 +268,7 @@ impl Run<'_> {
                 || (None::<Tree>, vec![HashMap::new(); nf]),
                 |(t, mut pool), &(root, radius)| {
                     let mut t = t.unwrap_or_else(|| Tree::new(s));
-                    t.grow(s, ann, Some(coords), root, radius, None);
-                    settled.fetch_add(t.settled, std::sync::atomic::Ordering::Relaxed);
-                    t.scan(s, ann, coords, &limits, |f| {
+                    let mut emit = |f: tree::Found<'_>| {
                         let c = Cand {
                             length: f.length,
                             root,
@@ -278,7 +276,10 @@ impl Run<'_> {
                             v: f.v,
                         };
                         offer(&mut pool[f.family], f.class, c);
-                    });
+                    };
+                    let with = Some((coords, &limits[..]));
+                    t.grow_emitting(s, ann, with, root, radius, None, &mut emit);
+                    settled.fetch_add(t.settled, std::sync::atomic::Ordering::Relaxed);
                     observer.advance(1);
                     (Some(t), pool)
                 },

@@ -205,12 +205,38 @@ impl Tree {
         radius: f64,
         until: Option<[u32; 2]>,
     ) {
+        self.grow_emitting(
+            s,
+            ann,
+            coords.map(|c| (c, &[][..])),
+            root,
+            radius,
+            until,
+            &mut |_| {},
+        )
+    }
+
+    /// [`Tree::grow`] that also calls `emit` with every canonical loop whose class lies in
+    /// one family and whose (reduced) length is below that family's limit (`limits`, with
+    /// the coordinates): each non-tree edge is looked at once, when its second end is
+    /// settled, in the pass that relaxes it.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn grow_emitting(
+        &mut self,
+        s: &Surface,
+        ann: &Classes,
+        coords: Option<(&Coords, &[f64])>,
+        root: u32,
+        radius: f64,
+        until: Option<[u32; 2]>,
+        emit: &mut dyn FnMut(Found<'_>),
+    ) {
         // One instance per precision: the position read is then a plain load.
         match s.positions.points() {
-            Points::Single(p) => {
-                self.grow_in(s, ann, coords, root, radius, until, |i| p[i].map(f64::from))
-            }
-            Points::Double(p) => self.grow_in(s, ann, coords, root, radius, until, |i| p[i]),
+            Points::Single(p) => self.grow_in(s, ann, coords, root, radius, until, emit, |i| {
+                p[i].map(f64::from)
+            }),
+            Points::Double(p) => self.grow_in(s, ann, coords, root, radius, until, emit, |i| p[i]),
         }
     }
 
@@ -220,16 +246,22 @@ impl Tree {
         &mut self,
         s: &Surface,
         ann: &Classes,
-        coords: Option<&Coords>,
+        with: Option<(&Coords, &[f64])>,
         root: u32,
         radius: f64,
         until: Option<[u32; 2]>,
+        emit: &mut dyn FnMut(Found<'_>),
         position: impl Fn(usize) -> [f64; 3],
     ) {
         self.reset(&s.link);
         self.root = root;
         let mut waiting = until.map_or(0, |[u, v]| 1 + (u != v) as usize);
+        let coords = with.map(|c| c.0);
+        let limits: &[f64] = with.map_or(&[], |c| c.1);
+        let scan = !limits.is_empty();
         let w = coords.map_or(0, |c| c.words);
+        let mut xw = std::mem::take(&mut self.scratch);
+        xw.resize(w, 0);
         // Plain slices for the hot loop: an `Array` dereference checks its backing, and the
         // compiler cannot hoist that check out of a loop that writes through `self`.
         let Tree {
@@ -314,6 +346,54 @@ impl Tree {
                 let yi = y as usize;
                 let ty = at[yi];
                 if ty != UNSEEN && nodes[ty as usize].depth != UNSEEN {
+                    if scan {
+                        let (nx, ny) = (nodes[tx], nodes[ty as usize]);
+                        if y == nx.parent || ny.parent == x {
+                            continue;
+                        }
+                        // Both tree paths of one class across an edge of class zero (most
+                        // pairs): the loop is null, known before anything is measured.
+                        let row = ann.row(h);
+                        if nx.cls == ny.cls && row.is_none() {
+                            continue;
+                        }
+                        let (cx, cy) = (nx.cls as usize * w, ny.cls as usize * w);
+                        for (k, z) in xw.iter_mut().enumerate() {
+                            *z = class[cx + k] ^ class[cy + k];
+                        }
+                        if let (Some(r), Some(c)) = (row, coords) {
+                            for (a, b) in xw.iter_mut().zip(c.row(r)) {
+                                *a ^= *b;
+                            }
+                        }
+                        let Some(family) = coords.and_then(|c| family_of(&c.blocks, &xw)) else {
+                            continue;
+                        };
+                        let (lo, hi) = if x < y { (xi, yi) } else { (yi, xi) };
+                        let mut edge = distance(position(lo), position(hi));
+                        if sealed {
+                            edge += seal_penalty(s, lo, hi);
+                        }
+                        // Summed from the smaller vertex, as a scan by vertex would: the
+                        // same bits whichever end settles last.
+                        let (nu, nv) = if x < y { (nx, ny) } else { (ny, nx) };
+                        let full = nu.dist + edge + nv.dist;
+                        // Even the largest cancellation leaves it too long.
+                        if full - 2.0 * nx.dist.min(ny.dist) >= limits[family] {
+                            continue;
+                        }
+                        let a = ancestor(nodes, at, tx, ty as usize);
+                        let length = full - 2.0 * nodes[a].dist;
+                        if length < limits[family] {
+                            emit(Found {
+                                family,
+                                class: &xw,
+                                length,
+                                u: x.min(y),
+                                v: x.max(y),
+                            });
+                        }
+                    }
                     continue;
                 }
                 let mut nd = d + distance(px, position(yi));
@@ -343,111 +423,7 @@ impl Tree {
                 }
             }
         }
-    }
-
-    /// The node index of the lowest common ancestor of the nodes `a` and `b` (settled).
-    fn ancestor(&self, mut a: usize, mut b: usize) -> usize {
-        let nodes: &[Node] = &self.nodes;
-        let at: &[u32] = &self.at;
-        let parent = |i: usize| at[nodes[i].parent as usize] as usize;
-        if nodes[a].depth < nodes[b].depth {
-            std::mem::swap(&mut a, &mut b);
-        }
-        let db = nodes[b].depth;
-        while nodes[a].depth > db {
-            let j = nodes[a].jump as usize;
-            a = if nodes[j].depth >= db { j } else { parent(a) };
-        }
-        while a != b {
-            let (ja, jb) = (nodes[a].jump as usize, nodes[b].jump as usize);
-            if ja != jb {
-                a = ja;
-                b = jb;
-            } else {
-                a = parent(a);
-                b = parent(b);
-            }
-        }
-        a
-    }
-
-    /// Calls `emit` with every canonical loop of the grown tree whose class lies in one
-    /// family and whose (reduced) length is below that family's limit.
-    pub(super) fn scan(
-        &mut self,
-        s: &Surface,
-        ann: &Classes,
-        coords: &Coords,
-        limits: &[f64],
-        mut emit: impl FnMut(Found<'_>),
-    ) {
-        let w = coords.words;
-        let mut x = std::mem::take(&mut self.scratch);
-        x.resize(w, 0);
-        let (link, starts, positions): (&[u32], &[u32], Points) =
-            (&s.link, &s.link_start, s.positions.points());
-        let sealed = s.seals.is_some();
-        for i in 0..self.nodes.len() {
-            let nu = self.nodes[i];
-            if nu.depth == UNSEEN {
-                continue;
-            }
-            let u = self.vertex_of(link, i);
-            let ui = u as usize;
-            for h in starts[ui]..starts[ui + 1] {
-                let v = link[h as usize];
-                let vi = v as usize;
-                if v <= u || nu.parent == v {
-                    continue;
-                }
-                let j = self.at[vi];
-                if j == UNSEEN {
-                    continue;
-                }
-                let nv = self.nodes[j as usize];
-                if nv.depth == UNSEEN || nv.parent == u {
-                    continue;
-                }
-                // Both tree paths of one class across an edge of class zero (most pairs):
-                // the loop is null, known before anything is measured.
-                let row = ann.row(h);
-                if nu.cls == nv.cls && row.is_none() {
-                    continue;
-                }
-                let (cu, cv) = (nu.cls as usize * w, nv.cls as usize * w);
-                for (k, x) in x.iter_mut().enumerate() {
-                    *x = self.class[cu + k] ^ self.class[cv + k];
-                }
-                if let Some(r) = row {
-                    for (a, b) in x.iter_mut().zip(coords.row(r)) {
-                        *a ^= *b;
-                    }
-                }
-                let Some(family) = family_of(&coords.blocks, &x) else {
-                    continue;
-                };
-                let mut edge = distance(positions.get(ui), positions.get(vi));
-                if sealed {
-                    edge += seal_penalty(s, ui, vi);
-                }
-                let full = nu.dist + edge + nv.dist;
-                if full - 2.0 * nu.dist.min(nv.dist) >= limits[family] {
-                    // Even the largest cancellation leaves it too long.
-                    continue;
-                }
-                let length = full - 2.0 * self.nodes[self.ancestor(i, j as usize)].dist;
-                if length < limits[family] {
-                    emit(Found {
-                        family,
-                        class: &x,
-                        length,
-                        u,
-                        v,
-                    });
-                }
-            }
-        }
-        self.scratch = x;
+        self.scratch = xw;
     }
 
     /// The tree path from `x` up to the root, `x` first.
@@ -487,6 +463,31 @@ impl Tree {
         a.extend(&b[..b.len() - 1]); // v .. just below the ancestor
         crate::loops::walk::reduce(a)
     }
+}
+
+/// The node index of the lowest common ancestor of the settled nodes `a` and `b`: up to the
+/// same depth, then up together, by jump pointers where they stay below the ancestor.
+fn ancestor(nodes: &[Node], at: &[u32], mut a: usize, mut b: usize) -> usize {
+    let parent = |i: usize| at[nodes[i].parent as usize] as usize;
+    if nodes[a].depth < nodes[b].depth {
+        std::mem::swap(&mut a, &mut b);
+    }
+    let db = nodes[b].depth;
+    while nodes[a].depth > db {
+        let j = nodes[a].jump as usize;
+        a = if nodes[j].depth >= db { j } else { parent(a) };
+    }
+    while a != b {
+        let (ja, jb) = (nodes[a].jump as usize, nodes[b].jump as usize);
+        if ja != jb {
+            a = ja;
+            b = jb;
+        } else {
+            a = parent(a);
+            b = parent(b);
+        }
+    }
+    a
 }
 
 /// A net of roots: every vertex within `delta` (along edges) of a root. Vertices are taken
