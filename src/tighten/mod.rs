@@ -404,10 +404,13 @@ impl Run<'_> {
         let nf = self.families.len();
         let limits = self.limits();
         let mut roots = Vec::new();
+        // A stretch keeps the radius of the round that laid it; limits only shrink since,
+        // and no root needs more than half the longest limit.
+        let cap = (1.0 + 1e-9) * limits.iter().cloned().fold(0.0, f64::max) / 2.0;
         for fam in &self.families {
             for &p in &fam.roots {
                 if let Some(w) = self.stretches.get(&p) {
-                    roots.extend(w.iter().copied());
+                    roots.extend(w.iter().map(|&(v, r)| (v, r.min(cap))));
                 }
             }
         }
