@@ -428,9 +428,12 @@ impl Run<'_> {
                         })
                 }
             };
-            for (l, &r) in fam.loops.iter().zip(&radii) {
+            for ((l, &r), &length) in fam.loops.iter().zip(&radii).zip(&fam.lengths) {
                 let r = r * (1.0 + 1e-9);
-                for (p, stretch) in stretches(self.s, l, spacing * r) {
+                // At least eight roots a loop: a short loop crossed by long ones would
+                // otherwise get two or three, and a window of every vertex nearly all round.
+                let gap = (spacing * r).min(length / 8.0);
+                for (p, stretch) in stretches(self.s, l, gap) {
                     roots.push((p, r));
                     self.stretches
                         .entry(p)
