@@ -31,6 +31,7 @@
 //! orientation (the enclosed volume, the lowest vertex) in `orient`.
 
 mod consistent;
+mod coords;
 mod general;
 mod orient;
 mod rings;

@@ -3,7 +3,7 @@
 
 use crate::mesh::Points;
 
-use super::consistent::Coords;
+use super::coords::Coords;
 
 /// Whether the rings of a surface point inward, read off its lowest vertex when that is
 /// certain; `None` leaves it to the enclosed volume ([`orient_outward_rings`]). `points`
