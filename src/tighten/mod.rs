@@ -26,8 +26,9 @@
 //! Without tightness the guarantee is void; on every shared mesh where the exhaustive mode
 //! was run the default comes within 0.1 % of it (docs/benchmarks.md has the table and the
 //! command). The default takes the roots along a loop every `refine_spacing * R`, not at
-//! every vertex, and then every vertex within that spacing of each root whose tree found a
-//! chosen loop (coarse to fine), so the guarantee above holds for `refine_spacing = 0`.
+//! every vertex, skips those near a root already grown as far, and follows each loop's best
+//! crossing by local windows confined to a band around the loop it found (see
+//! `Run::refining_roots`), so the guarantee above holds for `refine_spacing = 0`.
 //!
 //! `HANTUN_TIGHTEN_DEBUG=1` prints each batch of trees on stderr (roots, radius, settled
 //! vertices, seconds), for benchmarks.
@@ -160,19 +161,33 @@ struct Cand {
     root: u32,
     u: u32,
     v: u32,
+    /// The band the tree was confined to ([`NO_BAND`]: none).
+    band: u32,
 }
 
+/// The band of a tree that was not confined.
+const NO_BAND: u32 = u32::MAX;
+
+/// A refining window, as a fraction of the spacing of the roots along a loop.
+const WINDOW: f64 = 0.25;
+/// The width of the band that confines the trees refining a loop, as a fraction of its
+/// length.
+const BAND: f64 = 0.25;
+/// How near (as a fraction of the spacing) a root already grown makes a new one needless.
+const NEAR: f64 = 0.5;
+
 impl Cand {
+    fn key(&self) -> (u32, u32, u32, u32) {
+        (self.root, self.u, self.v, self.band)
+    }
     fn cmp(&self, o: &Self) -> Ordering {
-        self.length
-            .total_cmp(&o.length)
-            .then((self.root, self.u, self.v).cmp(&(o.root, o.u, o.v)))
+        self.length.total_cmp(&o.length).then(self.key().cmp(&o.key()))
     }
 }
 
-/// A loop the greedy step may choose: its length, its key (`(u32::MAX, i, 0)` for current
-/// loop `i`), its class.
-type Choice<'a> = (f64, (u32, u32, u32), &'a [u64]);
+/// A loop the greedy step may choose: its length, its key (`(u32::MAX, i, 0, 0)` for
+/// current loop `i`), its class.
+type Choice<'a> = (f64, (u32, u32, u32, u32), &'a [u64]);
 
 /// Which roots a level of the lock step grows: from the run, the radius, which families are
 /// complete and the level.
@@ -201,6 +216,12 @@ fn merge(mut a: Pool, b: Pool) -> Pool {
         }
     }
     a
+}
+
+/// The roots of a refining round: free, and confined to bands.
+struct Refining {
+    roots: Vec<(u32, f64)>,
+    confined: Vec<(u32, f64, u32)>,
 }
 
 /// One family in the making.
@@ -233,9 +254,13 @@ struct Run<'a> {
     pool: Pool,
     /// The radius each root was grown to.
     grown: HashMap<u32, f64>,
-    /// Per root taken along a loop: the vertices of that loop within a spacing of it, and
-    /// the radius, to be grown when the root finds a loop that is chosen.
-    stretches: HashMap<u32, Vec<(u32, f64)>>,
+    /// The radius each root was grown to within a band.
+    confined: HashMap<u32, f64>,
+    /// The bands trees were confined to, as bit sets by vertex.
+    bands: Vec<Vec<u64>>,
+    /// Per vertex of a loop: the vertices of that loop in its window, and the radius, to be
+    /// grown when the vertex, as a root, finds a loop that is chosen.
+    windows: HashMap<u32, Vec<(u32, f64)>>,
     observer: &'a dyn Observer,
 }
 
@@ -247,17 +272,38 @@ impl Run<'_> {
     /// Grows the trees of `roots` (each with its radius) that have not been grown that far
     /// and pools their candidates; returns how many were grown.
     fn grow(&mut self, roots: Vec<(u32, f64)>) -> usize {
-        let mut todo: Vec<(u32, f64)> = roots
+        self.grow_banded(roots, Vec::new())
+    }
+
+    /// [`Run::grow`] with roots confined to a band (`(root, radius, band)`, an index into
+    /// `self.bands`) besides the free ones.
+    fn grow_banded(&mut self, roots: Vec<(u32, f64)>, confined: Vec<(u32, f64, u32)>) -> usize {
+        let mut todo: Vec<(u32, f64, u32)> = roots
             .into_iter()
             .filter(|&(p, r)| self.grown.get(&p).map_or(true, |&g| g < r))
+            .map(|(p, r)| (p, r, NO_BAND))
             .collect();
         todo.sort_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)));
         todo.dedup_by_key(|x| x.0);
-        for &(p, r) in &todo {
+        for &(p, r, _) in &todo {
             self.grown.insert(p, r);
         }
+        let mut banded: Vec<(u32, f64, u32)> = confined
+            .into_iter()
+            .filter(|&(p, r, _)| {
+                self.grown.get(&p).map_or(true, |&g| g < r)
+                    && self.confined.get(&p).map_or(true, |&g| g < r)
+            })
+            .collect();
+        banded.sort_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)).then(a.2.cmp(&b.2)));
+        banded.dedup_by_key(|x| x.0);
+        for &(p, r, _) in &banded {
+            self.confined.insert(p, r);
+        }
+        todo.extend(banded);
         let limits = self.limits();
         let (s, ann, coords, observer) = (self.s, self.ann, &self.coords, self.observer);
+        let bands = &self.bands;
         let nf = self.families.len();
         observer.add_work(todo.len() as u64);
         let settled = std::sync::atomic::AtomicUsize::new(0);
@@ -266,7 +312,7 @@ impl Run<'_> {
             .par_iter()
             .fold(
                 || (None::<Tree>, vec![HashMap::new(); nf]),
-                |(t, mut pool), &(root, radius)| {
+                |(t, mut pool), &(root, radius, band)| {
                     let mut t = t.unwrap_or_else(|| Tree::new(s));
                     let mut emit = |f: tree::Found<'_>| {
                         let c = Cand {
@@ -274,11 +320,13 @@ impl Run<'_> {
                             root,
                             u: f.u,
                             v: f.v,
+                            band,
                         };
                         offer(&mut pool[f.family], f.class, c);
                     };
                     let with = Some((coords, &limits[..]));
-                    t.grow_emitting(s, ann, with, root, radius, None, &mut emit);
+                    let band = bands.get(band as usize).map(|b| &b[..]);
+                    t.grow_emitting(s, ann, with, root, radius, None, band, &mut emit);
                     settled.fetch_add(t.settled, std::sync::atomic::Ordering::Relaxed);
                     observer.advance(1);
                     (Some(t), pool)
@@ -348,13 +396,13 @@ impl Run<'_> {
                 .iter()
                 .zip(&fam.classes)
                 .enumerate()
-                .map(|(i, (&l, c))| (l, (u32::MAX, i as u32, 0), &c[..]))
+                .map(|(i, (&l, c))| (l, (u32::MAX, i as u32, 0, 0), &c[..]))
                 .collect();
             all.extend(
                 self.pool[f]
                     .iter()
                     .filter(|(_, c)| c.length < limit)
-                    .map(|(k, c)| (c.length, (c.root, c.u, c.v), &k[..])),
+                    .map(|(k, c)| (c.length, c.key(), &k[..])),
             );
             all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             let mut e = Echelon::default();
@@ -367,17 +415,18 @@ impl Run<'_> {
                     picked.push((key, class.to_vec()));
                 }
             }
-            let (s, ann) = (self.s, self.ann);
+            let (s, ann, bands) = (self.s, self.ann, &self.bands);
             let walks: Vec<Walks> = picked
                 .par_iter()
                 .map_init(
                     || None,
-                    |t: &mut Option<Tree>, ((root, u, v), _)| {
+                    |t: &mut Option<Tree>, ((root, u, v, band), _)| {
                         if *root == u32::MAX {
                             fam.loops[*u as usize].clone()
                         } else {
                             let t = t.get_or_insert_with(|| Tree::new(s));
-                            vec![t.walk(s, ann, *root, *u, *v)]
+                            let band = bands.get(*band as usize).map(|b| &b[..]);
+                            vec![t.walk(s, ann, *root, *u, *v, band)]
                         }
                     },
                 )
@@ -387,7 +436,7 @@ impl Run<'_> {
             if picked.len() == g && total < fam.total() * (1.0 - 1e-12) {
                 changed = true;
                 let fam = &mut self.families[f];
-                fam.roots = picked.iter().map(|((r, _, _), _)| *r).collect();
+                fam.roots = picked.iter().map(|((r, _, _, _), _)| *r).collect();
                 fam.classes = picked.into_iter().map(|(_, c)| c).collect();
                 fam.loops = walks;
                 fam.lengths = lengths;
@@ -396,21 +445,34 @@ impl Run<'_> {
         changed
     }
 
-    /// The roots of a refining round: along each loop, every `spacing * R` for the radius
-    /// `R` that the loops it crosses call for ([`pairing`]); and every vertex of the stretch
-    /// around each root that found a loop of the current families (coarse to fine: the best
-    /// crossing lies within a spacing of the best root).
-    fn refining_roots(&mut self, spacing: f64) -> Vec<(u32, f64)> {
+    /// The roots of a refining round.
+    ///
+    /// - Along each loop, every `spacing * R` (at least eight a loop) for the radius `R`
+    ///   that the loops it crosses call for ([`pairing`]), except where a root already grown
+    ///   that far lies within half a spacing (a loop that moved a little keeps the roots of
+    ///   its old course).
+    /// - Around each vertex of a loop that found a loop of the current families, the
+    ///   vertices of its loop within a quarter spacing; a vertex of that window that wins in
+    ///   turn lays its own window, so the best crossing is followed along the loop (coarse
+    ///   to fine, by local steps). These trees refine the loop their vertex found: they are
+    ///   grown to its length (a shorter loop of its family through them lies within half of
+    ///   it; twice that lets them find a neighbour of the loop too) and confined to a band
+    ///   a quarter of its length wide around it.
+    fn refining_roots(&mut self, spacing: f64) -> Refining {
         let nf = self.families.len();
         let limits = self.limits();
         let mut roots = Vec::new();
-        // A stretch keeps the radius of the round that laid it; limits only shrink since,
+        let mut confined = Vec::new();
+        // A window keeps the radius of the round that laid it; limits only shrink since,
         // and no root needs more than half the longest limit.
         let cap = (1.0 + 1e-9) * limits.iter().cloned().fold(0.0, f64::max) / 2.0;
         for fam in &self.families {
-            for &p in &fam.roots {
-                if let Some(w) = self.stretches.get(&p) {
-                    roots.extend(w.iter().map(|&(v, r)| (v, r.min(cap))));
+            for ((&p, &length), l) in fam.roots.iter().zip(&fam.lengths).zip(&fam.loops) {
+                if let Some(w) = self.windows.get(&p) {
+                    let r = cap.min((1.0 + 1e-9) * length);
+                    let b = self.bands.len() as u32;
+                    self.bands.push(tree::band(self.s, l, BAND * length));
+                    confined.extend(w.iter().map(|&(v, rv)| (v, rv.min(r), b)));
                 }
             }
         }
@@ -431,17 +493,25 @@ impl Run<'_> {
             for ((l, &r), &length) in fam.loops.iter().zip(&radii).zip(&fam.lengths) {
                 let r = r * (1.0 + 1e-9);
                 // At least eight roots a loop: a short loop crossed by long ones would
-                // otherwise get two or three, and a window of every vertex nearly all round.
+                // otherwise get two or three.
                 let gap = (spacing * r).min(length / 8.0);
-                for (p, stretch) in stretches(self.s, l, gap) {
-                    roots.push((p, r));
-                    self.stretches
+                for (p, picked, window) in windows(self.s, l, gap, WINDOW * gap) {
+                    let grown = &self.grown;
+                    let covered = || {
+                        tree::any_within(self.s, p, NEAR * gap, |v| {
+                            grown.get(&v).is_some_and(|&g| g >= r)
+                        })
+                    };
+                    if picked && (grown.get(&p).is_some_and(|&g| g >= r) || !covered()) {
+                        roots.push((p, r));
+                    }
+                    self.windows
                         .entry(p)
-                        .or_insert_with(|| stretch.into_iter().map(|v| (v, r)).collect());
+                        .or_insert_with(|| window.into_iter().map(|v| (v, r)).collect());
                 }
             }
         }
-        roots
+        Refining { roots, confined }
     }
 
     /// Roots every `spacing` along each loop of family `f` (every vertex for 0).
@@ -499,33 +569,34 @@ fn along(s: &Surface, l: &Walks, spacing: f64) -> Vec<u32> {
     out
 }
 
-/// Roots every `spacing` along loop `l` (every vertex for 0), each with the vertices within
-/// a spacing of it along the loop.
-fn stretches(s: &Surface, l: &Walks, spacing: f64) -> Vec<(u32, Vec<u32>)> {
+/// Every vertex of loop `l`, whether it is a root (every `spacing` along it, every vertex for
+/// 0), and its window: the vertices of the loop within `window` of it, both ways.
+fn windows(s: &Surface, l: &Walks, spacing: f64, window: f64) -> Vec<(u32, bool, Vec<u32>)> {
     let mut out = Vec::new();
     for w in l {
         let n = w.len();
         let picked = along(s, &vec![w.clone()], spacing);
         let mut k = 0;
         for (i, &v) in w.iter().enumerate() {
-            if k < picked.len() && picked[k] == v {
-                // Both ways along the walk, up to a spacing.
-                let mut stretch = Vec::new();
-                for dir in [1, n - 1] {
-                    let (mut j, mut run) = (i, 0.0);
-                    while run < spacing {
-                        let next = (j + dir) % n;
-                        run += tree::edge_weight(s, w[j], w[next]);
-                        j = next;
-                        if j == i {
-                            break;
-                        }
-                        stretch.push(w[j]);
-                    }
-                }
-                out.push((v, stretch));
+            let is = k < picked.len() && picked[k] == v;
+            if is {
                 k += 1;
             }
+            // Both ways along the walk, up to a window.
+            let mut near = Vec::new();
+            for dir in [1, n - 1] {
+                let (mut j, mut run) = (i, 0.0);
+                while run < window {
+                    let next = (j + dir) % n;
+                    run += tree::edge_weight(s, w[j], w[next]);
+                    j = next;
+                    if j == i {
+                        break;
+                    }
+                    near.push(w[j]);
+                }
+            }
+            out.push((v, is, near));
         }
     }
     out
@@ -656,7 +727,9 @@ fn tighten_in_place(
         families: fams,
         pool: vec![HashMap::new(); nf],
         grown: HashMap::new(),
-        stretches: HashMap::new(),
+        confined: HashMap::new(),
+        bands: Vec::new(),
+        windows: HashMap::new(),
         observer,
     };
     let mut rounds = 0;
@@ -690,7 +763,8 @@ fn tighten_in_place(
                 run.choose();
                 for _ in 0..options.max_rounds {
                     let roots = run.refining_roots(options.refine_spacing);
-                    if run.grow(roots) == 0 {
+                    let Refining { roots, confined } = roots;
+                    if run.grow_banded(roots, confined) == 0 {
                         break;
                     }
                     rounds += 1;
@@ -716,7 +790,7 @@ fn tighten_in_place(
 }
 
 /// Surfaces at least this large are renumbered for tightening ([`Local`]).
-const LOCAL_MIN: usize = 1 << 16;
+const LOCAL_MIN: usize = 1 << 14;
 
 /// A copy of a surface with its vertices in Morton order (a Z curve through the bounding
 /// box), for the trees: the sweep's height order puts a vertex's neighbours a level set

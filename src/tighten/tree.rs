@@ -195,31 +195,11 @@ impl Tree {
     }
 
     /// Grows the tree from `root` up to `radius`, with the class of every tree path when
-    /// `coords` is given; with `until = Some([u, v])`, only until both are settled.
-    pub(super) fn grow(
-        &mut self,
-        s: &Surface,
-        ann: &Classes,
-        coords: Option<&Coords>,
-        root: u32,
-        radius: f64,
-        until: Option<[u32; 2]>,
-    ) {
-        self.grow_emitting(
-            s,
-            ann,
-            coords.map(|c| (c, &[][..])),
-            root,
-            radius,
-            until,
-            &mut |_| {},
-        )
-    }
-
-    /// [`Tree::grow`] that also calls `emit` with every canonical loop whose class lies in
-    /// one family and whose (reduced) length is below that family's limit (`limits`, with
-    /// the coordinates): each non-tree edge is looked at once, when its second end is
-    /// settled, in the pass that relaxes it.
+    /// `coords` is given; with `until = Some([u, v])`, only until both are settled; within
+    /// `band` (a bit set by vertex) when one is given. Calls `emit` with every canonical
+    /// loop whose class lies in one family and whose (reduced) length is below that
+    /// family's limit (`limits`, with the coordinates): each non-tree edge is looked at
+    /// once, when its second end is settled, in the pass that relaxes it.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn grow_emitting(
         &mut self,
@@ -229,14 +209,19 @@ impl Tree {
         root: u32,
         radius: f64,
         until: Option<[u32; 2]>,
+        band: Option<&[u64]>,
         emit: &mut dyn FnMut(Found<'_>),
     ) {
         // One instance per precision: the position read is then a plain load.
         match s.positions.points() {
-            Points::Single(p) => self.grow_in(s, ann, coords, root, radius, until, emit, |i| {
-                p[i].map(f64::from)
-            }),
-            Points::Double(p) => self.grow_in(s, ann, coords, root, radius, until, emit, |i| p[i]),
+            Points::Single(p) => {
+                self.grow_in(s, ann, coords, root, radius, until, band, emit, |i| {
+                    p[i].map(f64::from)
+                })
+            }
+            Points::Double(p) => {
+                self.grow_in(s, ann, coords, root, radius, until, band, emit, |i| p[i])
+            }
         }
     }
 
@@ -250,6 +235,7 @@ impl Tree {
         root: u32,
         radius: f64,
         until: Option<[u32; 2]>,
+        band: Option<&[u64]>,
         emit: &mut dyn FnMut(Found<'_>),
         position: impl Fn(usize) -> [f64; 3],
     ) {
@@ -396,6 +382,11 @@ impl Tree {
                     }
                     continue;
                 }
+                if let Some(b) = band {
+                    if b[yi / 64] >> (yi % 64) & 1 == 0 {
+                        continue;
+                    }
+                }
                 let mut nd = d + distance(px, position(yi));
                 if sealed {
                     nd += seal_penalty(s, xi, yi);
@@ -450,8 +441,10 @@ impl Tree {
         root: u32,
         u: u32,
         v: u32,
+        band: Option<&[u64]>,
     ) -> Vec<u32> {
-        self.grow(s, ann, None, root, f64::INFINITY, Some([u, v]));
+        let until = Some([u, v]);
+        self.grow_emitting(s, ann, None, root, f64::INFINITY, until, band, &mut |_| {});
         let mut a = self.path_to_root(u);
         let mut b = self.path_to_root(v);
         // Drop the shared part above the common ancestor (keep the ancestor once).
@@ -488,6 +481,67 @@ fn ancestor(nodes: &[Node], at: &[u32], mut a: usize, mut b: usize) -> usize {
         }
     }
     a
+}
+
+/// The vertices within `width` (along edges) of the vertices of `l`, as a bit set: a
+/// corridor to which the trees that refine loop `l` are confined.
+pub(super) fn band(s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u64> {
+    let n = s.vertex_count();
+    let mut bits = vec![0u64; n.div_ceil(64)];
+    let mut near: std::collections::HashMap<u32, f64> = std::collections::HashMap::new();
+    let mut heap = RadixHeap::default();
+    heap.clear();
+    for w in l {
+        for &v in w {
+            near.insert(v, 0.0);
+            heap.push(0.0, v);
+        }
+    }
+    let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
+    while let Some((d, x)) = heap.pop() {
+        if d > near[&x] {
+            continue;
+        }
+        bits[x as usize / 64] |= 1 << (x % 64);
+        let xi = x as usize;
+        for h in starts[xi]..starts[xi + 1] {
+            let y = link[h as usize];
+            let nd = d + edge_weight(s, x, y);
+            if nd <= width && near.get(&y).map_or(true, |&e| nd < e) {
+                near.insert(y, nd);
+                heap.push(nd, y);
+            }
+        }
+    }
+    bits
+}
+
+/// Whether some vertex within `delta` (along edges) of `p` satisfies `hit`.
+pub(super) fn any_within(s: &Surface, p: u32, delta: f64, hit: impl Fn(u32) -> bool) -> bool {
+    let mut near: std::collections::HashMap<u32, f64> = std::collections::HashMap::new();
+    let mut heap = RadixHeap::default();
+    heap.clear();
+    near.insert(p, 0.0);
+    heap.push(0.0, p);
+    let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
+    while let Some((d, x)) = heap.pop() {
+        if d > near[&x] {
+            continue;
+        }
+        if hit(x) {
+            return true;
+        }
+        let xi = x as usize;
+        for h in starts[xi]..starts[xi + 1] {
+            let y = link[h as usize];
+            let nd = d + edge_weight(s, x, y);
+            if nd <= delta && near.get(&y).map_or(true, |&e| nd < e) {
+                near.insert(y, nd);
+                heap.push(nd, y);
+            }
+        }
+    }
+    false
 }
 
 /// A net of roots: every vertex within `delta` (along edges) of a root. Vertices are taken
