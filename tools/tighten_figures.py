@@ -6,7 +6,8 @@ docs/benchmarks.md ("Tightening").
 
 Builds nothing: run `cargo build --release --workspace` first. For each closed shared mesh
 it runs `target/release/hantun loops --stats` N times (default 3) and reports the median
-wall time of the `tighten` phase against the other phases together, and the family totals.
+wall time of the `tighten` phase against the other phases together, the vertices its trees
+settled (a measure of its work that does not drift with the host), and the family totals.
 `--exhaustive` adds `--tighten exhaustive` (a tree per vertex: minutes per mesh) and the
 default's gap to it; `--perturb` moves every coordinate by at most 1e-7 of the bounding-box
 diagonal (three seeds) and reports the largest change of a family total.
@@ -16,6 +17,7 @@ import argparse
 import json
 import os
 import random
+import re
 import statistics
 import struct
 import subprocess
@@ -46,17 +48,21 @@ MESHES = ["eight", "3holes", "casting", "kitten", "rocker_arm", "fertility", "bo
 
 
 def run(mesh, extra=()):
+    """One `hantun loops --stats` run: (tighten seconds, other seconds, (handle total,
+    tunnel total), genus, vertices settled by the trees of Step 6)."""
+    env = dict(os.environ, HANTUN_TIGHTEN_DEBUG="1")
     with tempfile.TemporaryDirectory() as d:
         out = os.path.join(d, "loops.json")
-        subprocess.run([HANTUN, "loops", mesh, "-o", out, "-q", "--stats", *extra],
-                       check=True, stderr=subprocess.DEVNULL)
+        p = subprocess.run([HANTUN, "loops", mesh, "-o", out, "-q", "--stats", *extra],
+                           check=True, stderr=subprocess.PIPE, text=True, env=env)
         with open(out) as f:
             doc = json.load(f)
+    settled = sum(int(m.group(1)) for m in re.finditer(r"(\d+) settled", p.stderr))
     phases = {p["phase"]: p["seconds"] for p in doc["stats"]["phases"]}
     tighten = phases.pop("tighten", 0.0)
     totals = tuple(sum(l["length"] for l in doc[k]) for k in ("handles", "tunnels"))
     genus = sum(c["genus"] for c in doc["components"])
-    return tighten, sum(phases.values()), totals, genus
+    return tighten, sum(phases.values()), totals, genus, settled
 
 
 def read_ply(path):
@@ -115,9 +121,9 @@ def main():
         runs = [run(path) for _ in range(a.runs)]
         tighten = statistics.median(r[0] for r in runs)
         rest = statistics.median(r[1] for r in runs)
-        totals, genus = runs[0][2], runs[0][3]
+        totals, genus, settled = runs[0][2], runs[0][3], runs[0][4]
         row = {"name": name, "genus": genus, "tighten": tighten, "rest": rest,
-               "totals": totals}
+               "totals": totals, "settled": settled}
         if a.exhaustive:
             row["exhaustive"] = run(path, ["--tighten", "exhaustive"])[2]
         if a.perturb:
@@ -132,14 +138,15 @@ def main():
         rows.append(row)
         print(f"{name}: done", file=sys.stderr)
 
-    print("| mesh | genus | tighten s | rest s | tighten / rest | handles | tunnels |"
-          " original's best (h / t) |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| mesh | genus | settled (M) | tighten s | rest s | tighten / rest | handles |"
+          " tunnels | original's best (h / t) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         o = ORIGINAL.get(r["name"])
         orig = f"{o[0]} / {o[1]}" if o else "-"
         h, t = r["totals"]
-        print(f"| {r['name']} | {r['genus']} | {r['tighten']:.3f} | {r['rest']:.3f} |"
+        print(f"| {r['name']} | {r['genus']} | {r['settled'] / 1e6:.3f} |"
+              f" {r['tighten']:.3f} | {r['rest']:.3f} |"
               f" {r['tighten'] / r['rest']:.2f} | {h:.4f} | {t:.4f} | {orig} |")
     if a.exhaustive:
         print()
