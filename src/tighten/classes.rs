@@ -113,6 +113,235 @@ fn source(s: &Surface, h: u32) -> u32 {
     (s.link_start.partition_point(|&x| x <= h) - 1) as u32
 }
 
+/// The face left of half-edge `h` leaving `v`: its id and its corner at its smallest
+/// vertex (the half-edge, and that vertex).
+fn corner_of(s: &Surface, v: u32, h: u32) -> (u32, u32) {
+    let link: &[u32] = &s.link;
+    let (w, u) = (link[h as usize], link[next(s, v, h) as usize]);
+    if v < w && v < u {
+        (h, v)
+    } else if w < u {
+        (find(s, w, u), w)
+    } else {
+        (find(s, u, v), u)
+    }
+}
+
+/// Every face's corner at its smallest vertex: faces are named by their rank here.
+fn face_corners(s: &Surface) -> RankedBits {
+    let mut corners = RankedBits::new(s.link.len());
+    for v in 0..s.vertex_count() as u32 {
+        for h in s.half_edges(v) {
+            let (c, _) = corner_of(s, v, h);
+            if c == h {
+                corners.set(h);
+            }
+        }
+    }
+    corners.seal();
+    corners
+}
+
+/// T: breadth-first spanning forest of the vertices, both directions of its edges.
+fn vertex_tree(s: &Surface) -> RankedBits {
+    let nv = s.vertex_count();
+    let link: &[u32] = &s.link;
+    let mut in_tree = RankedBits::new(link.len());
+    let mut seen = vec![0u64; nv.div_ceil(64)];
+    let mut queue: Array<u32> = s.store().with_capacity(nv);
+    for root in 0..nv as u32 {
+        if seen[root as usize / 64] >> (root % 64) & 1 == 1 {
+            continue;
+        }
+        seen[root as usize / 64] |= 1 << (root % 64);
+        queue.clear();
+        queue.push(root);
+        let mut head = 0;
+        while head < queue.len() {
+            let v = queue[head];
+            head += 1;
+            for h in s.half_edges(v) {
+                let w = link[h as usize];
+                if seen[w as usize / 64] >> (w % 64) & 1 == 0 {
+                    seen[w as usize / 64] |= 1 << (w % 64);
+                    in_tree.set(h);
+                    in_tree.set(find(s, w, v));
+                    queue.push(w);
+                }
+            }
+        }
+    }
+    in_tree
+}
+
+/// C, the breadth-first spanning forest of the faces avoiding T.
+struct Cotree {
+    /// Per face: its parent face (itself for a root).
+    parent: Array<u32>,
+    /// Per face: the edge to the parent, as its half-edge leaving the smaller end.
+    up: Array<u32>,
+    /// Both directions of its edges.
+    edges: RankedBits,
+}
+
+/// Builds C. No depths: the dual paths meet where a walk from one face finds the other's
+/// path to the root marked (4 bytes a face less).
+fn face_cotree(s: &Surface, corners: &RankedBits, in_tree: &RankedBits) -> Cotree {
+    let store = s.store();
+    let nf = s.face_count();
+    let link: &[u32] = &s.link;
+    let mut parent: Array<u32> = store.filled(nf, NONE);
+    let mut up: Array<u32> = store.filled(nf, NONE);
+    let mut in_cotree = RankedBits::new(link.len());
+    // Each queued face as its corner (half-edge, vertex); a FIFO holds only the
+    // breadth-first front, not every face (8 bytes a face).
+    let mut queue: std::collections::VecDeque<[u32; 2]> = Default::default();
+    for a in 0..s.vertex_count() as u32 {
+        for hc in s.half_edges(a) {
+            if !corners.contains(hc) || parent[corners.rank(hc) as usize] != NONE {
+                continue;
+            }
+            parent[corners.rank(hc) as usize] = corners.rank(hc);
+            queue.push_back([hc, a]);
+            while let Some([hc, a]) = queue.pop_front() {
+                let f = corners.rank(hc);
+                let (b, c) = (link[hc as usize], link[next(s, a, hc) as usize]);
+                for (x, y) in [(a, b), (b, c), (c, a)] {
+                    let side = if x == a { hc } else { find(s, x, y) };
+                    if in_tree.contains(side) {
+                        continue;
+                    }
+                    let back = find(s, y, x);
+                    let (gc, ga) = corner_of(s, y, back);
+                    let g = corners.rank(gc) as usize;
+                    if parent[g] == NONE {
+                        parent[g] = f;
+                        up[g] = if x < y { side } else { back };
+                        in_cotree.set(side);
+                        in_cotree.set(back);
+                        queue.push_back([gc, ga]);
+                    }
+                }
+            }
+        }
+    }
+    Cotree {
+        parent,
+        up,
+        edges: in_cotree,
+    }
+}
+
+/// The edges in neither T nor C, as (half-edge from the smaller end, that end), in
+/// half-edge order.
+fn leftover_edges(s: &Surface, in_tree: &RankedBits, in_cotree: &RankedBits) -> Vec<(u32, u32)> {
+    let link: &[u32] = &s.link;
+    let mut leftover = Vec::new();
+    for v in 0..s.vertex_count() as u32 {
+        for h in s.half_edges(v) {
+            if v < link[h as usize] && !in_tree.contains(h) && !in_cotree.contains(h) {
+                leftover.push((h, v));
+            }
+        }
+    }
+    leftover
+}
+
+/// (edge, bit) for every left-over edge and every edge of its dual path: the tree paths from
+/// its two faces up to where they meet (the same faces of C are in one tree: the surface is
+/// connected through the faces); sorted.
+fn dual_path_marks(
+    s: &Surface,
+    corners: &RankedBits,
+    cotree: Cotree,
+    leftover: &[(u32, u32)],
+) -> Vec<(u32, u32)> {
+    let link: &[u32] = &s.link;
+    let Cotree { parent, up, edges } = cotree;
+    drop(edges);
+    let mut marks: Vec<(u32, u32)> = Vec::new();
+    let mut on_path = vec![0u64; s.face_count().div_ceil(64)];
+    let marked = |m: &[u64], f: u32| m[f as usize / 64] >> (f % 64) & 1 == 1;
+    // Marks (or, done again, unmarks) the path from `f` to its root.
+    let flip_to_root = |m: &mut [u64], mut f: u32| loop {
+        m[f as usize / 64] ^= 1 << (f % 64);
+        if parent[f as usize] == f {
+            break;
+        }
+        f = parent[f as usize];
+    };
+    for (k, &(h, v)) in leftover.iter().enumerate() {
+        let k = k as u32;
+        marks.push((h, k));
+        let w = link[h as usize];
+        let (c1, _) = corner_of(s, v, h);
+        let (c2, _) = corner_of(s, w, find(s, w, v));
+        let (f1, f2) = (corners.rank(c1), corners.rank(c2));
+        // Mark f1's path to its root, walk f2's up to the first marked face (where they
+        // meet), then f1's up to it; unmark.
+        flip_to_root(&mut on_path, f1);
+        let mut meet = f2;
+        while !marked(&on_path, meet) {
+            assert!(
+                parent[meet as usize] != meet,
+                "classes: the faces of a left-over edge are in two trees of C"
+            );
+            marks.push((up[meet as usize], k));
+            meet = parent[meet as usize];
+        }
+        let mut f = f1;
+        while f != meet {
+            marks.push((up[f as usize], k));
+            f = parent[f as usize];
+        }
+        flip_to_root(&mut on_path, f1);
+    }
+    marks.sort_unstable();
+    marks
+}
+
+/// The class table from the sorted marks: one row per distinct non-zero class, in order of
+/// the first half-edge that has it, the half-edges with a non-zero class, and each one's
+/// row. Edges along a trunk of C that the same dual paths cross share their class, so the
+/// distinct classes are far fewer than the edges that carry one (on the 1M-triangle
+/// genus-176 lattice, 1,040 rows for 56,056 edges: 50 KB instead of 2.7 MB, and as much
+/// again in tightening's projected rows).
+fn rows(s: &Surface, marks: Vec<(u32, u32)>, words: usize) -> (Array<u64>, RankedBits, Array<u32>) {
+    let store = s.store();
+    let link: &[u32] = &s.link;
+    let mut table: Array<u64> = store.with_capacity(0);
+    let mut distinct: std::collections::HashMap<Vec<u64>, u32> = Default::default();
+    let mut owners: Vec<(u32, u32)> = Vec::new(); // (half-edge, row), both directions
+    for group in marks.chunk_by(|a, b| a.0 == b.0) {
+        let mut x = vec![0u64; words];
+        for &(_, k) in group {
+            x[k as usize / 64] ^= 1 << (k % 64);
+        }
+        if x.iter().all(|&w| w == 0) {
+            continue;
+        }
+        let next = (table.len() / words) as u32;
+        let r = *distinct.entry(x).or_insert_with_key(|x| {
+            table.extend_from_slice(x);
+            next
+        });
+        let h = group[0].0;
+        let v = source(s, h);
+        owners.push((h, r));
+        owners.push((find(s, link[h as usize], v), r));
+    }
+    drop(marks);
+    drop(distinct);
+    owners.sort_unstable();
+    let mut nonzero = RankedBits::new(link.len());
+    for &(h, _) in &owners {
+        nonzero.set(h);
+    }
+    nonzero.seal();
+    let row: Array<u32> = store.collect(owners.iter().map(|&(_, r)| r));
+    (table, nonzero, row)
+}
+
 impl Classes {
     /// The same classes on a copy of the surface whose half-edges are renumbered:
     /// `old(h)` is the old half-edge of new half-edge `h`, for `h < half_edges`.
@@ -142,116 +371,11 @@ impl Classes {
     /// If the number of left-over edges is not twice the genus, or the faces are not one
     /// tree of C (not a connected closed orientable surface; a [`Surface`] always is one).
     pub fn new(s: &Surface) -> Classes {
-        let store = s.store();
-        let nv = s.vertex_count();
-        let nh = s.link.len();
-        let nf = s.face_count();
-        let link: &[u32] = &s.link;
-        // The face left of half-edge `h` leaving `v`: its id and its corner at its smallest
-        // vertex (the half-edge, and that vertex).
-        let corner_of = |v: u32, h: u32| -> (u32, u32) {
-            let (w, u) = (link[h as usize], link[next(s, v, h) as usize]);
-            if v < w && v < u {
-                (h, v)
-            } else if w < u {
-                (find(s, w, u), w)
-            } else {
-                (find(s, u, v), u)
-            }
-        };
-        let mut corners = RankedBits::new(nh);
-        for v in 0..nv as u32 {
-            for h in s.half_edges(v) {
-                let (c, _) = corner_of(v, h);
-                if c == h {
-                    corners.set(h);
-                }
-            }
-        }
-        corners.seal();
-
-        // T: breadth-first spanning forest of the vertices, both directions of its edges.
-        let mut in_tree = RankedBits::new(nh);
-        {
-            let mut seen = vec![0u64; nv.div_ceil(64)];
-            let mut queue: Array<u32> = store.with_capacity(nv);
-            for root in 0..nv as u32 {
-                if seen[root as usize / 64] >> (root % 64) & 1 == 1 {
-                    continue;
-                }
-                seen[root as usize / 64] |= 1 << (root % 64);
-                queue.clear();
-                queue.push(root);
-                let mut head = 0;
-                while head < queue.len() {
-                    let v = queue[head];
-                    head += 1;
-                    for h in s.half_edges(v) {
-                        let w = link[h as usize];
-                        if seen[w as usize / 64] >> (w % 64) & 1 == 0 {
-                            seen[w as usize / 64] |= 1 << (w % 64);
-                            in_tree.set(h);
-                            in_tree.set(find(s, w, v));
-                            queue.push(w);
-                        }
-                    }
-                }
-            }
-        }
-
-        // C: breadth-first spanning forest of the faces avoiding T. Per face: its parent face
-        // (itself for a root) and the edge to the parent (as its half-edge leaving the
-        // smaller end). No depths: the dual paths meet where a walk from one face finds the
-        // other's path to the root marked (4 bytes a face less).
-        let mut parent: Array<u32> = store.filled(nf, NONE);
-        let mut up: Array<u32> = store.filled(nf, NONE);
-        let mut in_cotree = RankedBits::new(nh);
-        {
-            // Each queued face as its corner (half-edge, vertex); a FIFO holds only the
-            // breadth-first front, not every face (8 bytes a face).
-            let mut queue: std::collections::VecDeque<[u32; 2]> = Default::default();
-            for a in 0..nv as u32 {
-                for hc in s.half_edges(a) {
-                    if !corners.contains(hc) || parent[corners.rank(hc) as usize] != NONE {
-                        continue;
-                    }
-                    parent[corners.rank(hc) as usize] = corners.rank(hc);
-                    queue.push_back([hc, a]);
-                    while let Some([hc, a]) = queue.pop_front() {
-                        let f = corners.rank(hc);
-                        let (b, c) = (link[hc as usize], link[next(s, a, hc) as usize]);
-                        for (x, y) in [(a, b), (b, c), (c, a)] {
-                            let side = if x == a { hc } else { find(s, x, y) };
-                            if in_tree.contains(side) {
-                                continue;
-                            }
-                            let back = find(s, y, x);
-                            let (gc, ga) = corner_of(y, back);
-                            let g = corners.rank(gc) as usize;
-                            if parent[g] == NONE {
-                                parent[g] = f;
-                                up[g] = if x < y { side } else { back };
-                                in_cotree.set(side);
-                                in_cotree.set(back);
-                                queue.push_back([gc, ga]);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-
-        // Left-over edges, by their half-edge from the smaller end, in half-edge order.
-        let mut leftover: Vec<(u32, u32)> = Vec::new(); // (half-edge, source)
-        for v in 0..nv as u32 {
-            for h in s.half_edges(v) {
-                if v < link[h as usize] && !in_tree.contains(h) && !in_cotree.contains(h) {
-                    leftover.push((h, v));
-                }
-            }
-        }
+        let corners = face_corners(s);
+        let in_tree = vertex_tree(s);
+        let cotree = face_cotree(s, &corners, &in_tree);
+        let leftover = leftover_edges(s, &in_tree, &cotree.edges);
         drop(in_tree);
-        drop(in_cotree);
         assert!(
             leftover.len() % 2 == 0 && leftover.len() == 2 * s.genus() as usize,
             "classes: {} left-over edges on a surface of genus {}",
@@ -260,87 +384,8 @@ impl Classes {
         );
         let genus = leftover.len() / 2;
         let words = leftover.len().div_ceil(64);
-
-        // (edge, bit) for every left-over edge and every edge of its dual path: the tree
-        // paths from its two faces up to where they meet (the same faces of C are in one
-        // tree: the surface is connected through the faces).
-        let mut marks: Vec<(u32, u32)> = Vec::new();
-        let mut on_path = vec![0u64; nf.div_ceil(64)];
-        let marked = |m: &[u64], f: u32| m[f as usize / 64] >> (f % 64) & 1 == 1;
-        // Marks (or, done again, unmarks) the path from `f` to its root.
-        let flip_to_root = |m: &mut [u64], mut f: u32| loop {
-            m[f as usize / 64] ^= 1 << (f % 64);
-            if parent[f as usize] == f {
-                break;
-            }
-            f = parent[f as usize];
-        };
-        for (k, &(h, v)) in leftover.iter().enumerate() {
-            let k = k as u32;
-            marks.push((h, k));
-            let w = link[h as usize];
-            let (c1, _) = corner_of(v, h);
-            let (c2, _) = corner_of(w, find(s, w, v));
-            let (f1, f2) = (corners.rank(c1), corners.rank(c2));
-            // Mark f1's path to its root, walk f2's up to the first marked face (where they
-            // meet), then f1's up to it; unmark.
-            flip_to_root(&mut on_path, f1);
-            let mut meet = f2;
-            while !marked(&on_path, meet) {
-                assert!(
-                    parent[meet as usize] != meet,
-                    "classes: the faces of a left-over edge are in two trees of C"
-                );
-                marks.push((up[meet as usize], k));
-                meet = parent[meet as usize];
-            }
-            let mut f = f1;
-            while f != meet {
-                marks.push((up[f as usize], k));
-                f = parent[f as usize];
-            }
-            flip_to_root(&mut on_path, f1);
-        }
-        drop(on_path);
-        drop(parent);
-        drop(up);
-        marks.sort_unstable();
-
-        // Rows: one per distinct non-zero class, in order of the first half-edge that has it.
-        // Edges along a trunk of C that the same dual paths cross share their class, so the
-        // distinct classes are far fewer than the edges that carry one (on the 1M-triangle
-        // genus-176 lattice, 1,040 rows for 56,056 edges: 50 KB instead of 2.7 MB, and as
-        // much again in tightening's projected rows).
-        let mut table: Array<u64> = store.with_capacity(0);
-        let mut distinct: std::collections::HashMap<Vec<u64>, u32> = Default::default();
-        let mut owners: Vec<(u32, u32)> = Vec::new(); // (half-edge, row), both directions
-        for group in marks.chunk_by(|a, b| a.0 == b.0) {
-            let mut x = vec![0u64; words];
-            for &(_, k) in group {
-                x[k as usize / 64] ^= 1 << (k % 64);
-            }
-            if x.iter().all(|&w| w == 0) {
-                continue;
-            }
-            let next = (table.len() / words) as u32;
-            let r = *distinct.entry(x).or_insert_with_key(|x| {
-                table.extend_from_slice(x);
-                next
-            });
-            let h = group[0].0;
-            let v = source(s, h);
-            owners.push((h, r));
-            owners.push((find(s, link[h as usize], v), r));
-        }
-        drop(marks);
-        drop(distinct);
-        owners.sort_unstable();
-        let mut nonzero = RankedBits::new(nh);
-        for &(h, _) in &owners {
-            nonzero.set(h);
-        }
-        nonzero.seal();
-        let row: Array<u32> = store.collect(owners.iter().map(|&(_, r)| r));
+        let marks = dual_path_marks(s, &corners, cotree, &leftover);
+        let (table, nonzero, row) = rows(s, marks, words);
         Classes {
             genus,
             words,

@@ -181,7 +181,9 @@ impl Cand {
         (self.root, self.u, self.v, self.band)
     }
     fn cmp(&self, o: &Self) -> Ordering {
-        self.length.total_cmp(&o.length).then(self.key().cmp(&o.key()))
+        self.length
+            .total_cmp(&o.length)
+            .then(self.key().cmp(&o.key()))
     }
 }
 
