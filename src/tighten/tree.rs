@@ -40,70 +40,28 @@ struct Node {
     _pad: u32,
 }
 
-/// A monotone priority queue on non-negative distances (a radix heap: Dijkstra never
-/// queues a distance below the last one taken, and the bit patterns of non-negative floats
-/// order as the floats do). Items of equal distance come out in a fixed order, so a tree
-/// is a function of its root alone.
+/// The priority queue of Dijkstra: distances as their bit patterns (non-negative floats
+/// order as their bits do), ties by vertex id, so a tree is a function of its root alone.
+/// A binary heap: the front of a ball is small and stays in cache, and on rolling_stage it
+/// beat a radix heap by a fifth (a radix heap moves an item once per bucket it falls
+/// through, and float keys spread over the 52 mantissa bits).
 #[derive(Default)]
-struct RadixHeap {
-    buckets: Vec<Vec<(u64, u32)>>,
-    /// Bit `i` set when bucket `i` is not empty.
-    full: u128,
-    last: u64,
-}
+struct Heap(std::collections::BinaryHeap<std::cmp::Reverse<(u64, u32)>>);
 
-impl RadixHeap {
+impl Heap {
     fn clear(&mut self) {
-        if self.buckets.is_empty() {
-            self.buckets = (0..65).map(|_| Vec::new()).collect();
-        }
-        while self.full != 0 {
-            let i = self.full.trailing_zeros() as usize;
-            self.buckets[i].clear();
-            self.full &= self.full - 1;
-        }
-        self.last = 0;
-    }
-
-    #[inline]
-    fn bucket(last: u64, key: u64) -> usize {
-        (64 - (key ^ last).leading_zeros()) as usize
+        self.0.clear();
     }
 
     #[inline]
     fn push(&mut self, dist: f64, v: u32) {
-        let key = dist.to_bits();
-        debug_assert!(key >= self.last);
-        let b = Self::bucket(self.last, key);
-        self.buckets[b].push((key, v));
-        self.full |= 1 << b;
+        debug_assert!(dist >= 0.0);
+        self.0.push(std::cmp::Reverse((dist.to_bits(), v)));
     }
 
     #[inline]
     fn pop(&mut self) -> Option<(f64, u32)> {
-        if self.full & 1 == 0 {
-            if self.full == 0 {
-                return None;
-            }
-            let i = self.full.trailing_zeros() as usize;
-            let mut items = std::mem::take(&mut self.buckets[i]);
-            self.full &= !(1 << i);
-            let last = items.iter().map(|x| x.0).min().expect("a non-empty bucket");
-            self.last = last;
-            for &(k, v) in &items {
-                let b = Self::bucket(last, k);
-                self.buckets[b].push((k, v));
-                self.full |= 1 << b;
-            }
-            // Keep the bucket's allocation for later.
-            items.clear();
-            self.buckets[i] = items;
-        }
-        let b0 = &mut self.buckets[0];
-        let (k, v) = b0.pop()?;
-        if b0.is_empty() {
-            self.full &= !1;
-        }
+        let std::cmp::Reverse((k, v)) = self.0.pop()?;
         Some((f64::from_bits(k), v))
     }
 }
@@ -155,7 +113,7 @@ pub(super) struct Tree {
     nodes: Array<Node>,
     root: u32,
     class: Array<u64>,
-    heap: RadixHeap,
+    heap: Heap,
     scratch: Vec<u64>,
     /// Vertices settled by the last growth.
     pub settled: usize,
@@ -169,7 +127,7 @@ impl Tree {
             nodes: store.with_capacity(0),
             root: UNSEEN,
             class: store.with_capacity(0),
-            heap: RadixHeap::default(),
+            heap: Heap::default(),
             scratch: Vec::new(),
             settled: 0,
         }
@@ -489,7 +447,7 @@ pub(super) fn band(s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u64> {
     let n = s.vertex_count();
     let mut bits = vec![0u64; n.div_ceil(64)];
     let mut near: std::collections::HashMap<u32, f64> = std::collections::HashMap::new();
-    let mut heap = RadixHeap::default();
+    let mut heap = Heap::default();
     heap.clear();
     for w in l {
         for &v in w {
@@ -519,7 +477,7 @@ pub(super) fn band(s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u64> {
 /// Whether some vertex within `delta` (along edges) of `p` satisfies `hit`.
 pub(super) fn any_within(s: &Surface, p: u32, delta: f64, hit: impl Fn(u32) -> bool) -> bool {
     let mut near: std::collections::HashMap<u32, f64> = std::collections::HashMap::new();
-    let mut heap = RadixHeap::default();
+    let mut heap = Heap::default();
     heap.clear();
     near.insert(p, 0.0);
     heap.push(0.0, p);
@@ -551,7 +509,7 @@ pub(super) fn any_within(s: &Surface, p: u32, delta: f64, hit: impl Fn(u32) -> b
 pub(super) fn net(s: &Surface, delta: f64) -> Vec<u32> {
     let n = s.vertex_count();
     let mut near: Array<f64> = s.store().filled(n, f64::INFINITY);
-    let mut heap = RadixHeap::default();
+    let mut heap = Heap::default();
     let mut roots = Vec::new();
     let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
     for v in 0..n {
