@@ -54,6 +54,61 @@ pub fn direction(options: &LoopOptions) -> Result<[f64; 3]> {
     Ok(d.map(|c| c / n))
 }
 
+/// What to do when the mesh's triangles intersect each other ([`check_self_intersections`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SelfIntersections {
+    /// Go on, with a warning for the loops file.
+    #[default]
+    Warn,
+    /// Refuse the mesh with an input error.
+    Error,
+    /// Do not look.
+    Ignore,
+}
+
+/// The self-intersection check of `hantun loops`, before anything is computed:
+/// `Ok(Some(warning))` when the mesh intersects itself and the policy is `Warn` (the
+/// warning names `path`, the first pair of faces and the number of pairs).
+///
+/// # Errors
+/// Under [`SelfIntersections::Error`], an input error naming the first pair.
+pub fn check_self_intersections(
+    path: &Path,
+    mesh: &CompactMesh,
+    policy: SelfIntersections,
+) -> Result<Option<String>> {
+    if policy == SelfIntersections::Ignore {
+        return Ok(None);
+    }
+    let x = topology::intersect::self_intersections_of(
+        mesh.positions.points(),
+        &mesh.triangles,
+        mesh.positions.store(),
+    );
+    let (Some([a, b]), Some(shared)) = (x.first_pair, x.first_pair_shared_vertices) else {
+        return Ok(None);
+    };
+    let what = if mesh.polygons != mesh.triangles.len() as u64 {
+        "triangle"
+    } else {
+        "face"
+    };
+    let reason = format!(
+        "intersects {what} {b} ({}): the surface is not embedded, so its handle and tunnel loops are not defined ({} intersecting pairs of triangles in all)",
+        topology::intersect::describe_shared(shared),
+        x.pairs
+    );
+    if policy == SelfIntersections::Error {
+        return Err(Error::input(
+            path,
+            crate::error::Element::at(what, a as u64),
+            crate::error::Position::Unknown,
+            format!("{reason}; --self-intersections warn goes on anyway"),
+        ));
+    }
+    Ok(Some(format!("{}: {what} {a} {reason}", path.display())))
+}
+
 /// The loops of one component, in local ids, with its report.
 struct ComponentLoops {
     report: ComponentReport,

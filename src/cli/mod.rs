@@ -221,10 +221,16 @@ pub struct LoopsArgs {
     /// vertices.
     #[arg(long, value_name = "LOOPS.obj")]
     pub obj: Option<PathBuf>,
-    /// Also write the mesh with the loops as colored PLY edge elements (handles orange,
-    /// tunnels blue; binary little-endian), for MeshLab or Blender.
+    /// Also write the mesh with the loops as PLY edge elements (binary little-endian), each
+    /// edge's family, loop and color (handles orange, tunnels blue) in a `loop_edge`
+    /// element beside them; for MeshLab, Blender and trimesh.
     #[arg(long, value_name = "LOOPS.ply")]
     pub ply: Option<PathBuf>,
+    /// Also write the loops as legacy VTK (4.2, binary): one line cell per loop edge over
+    /// the input vertices, cell data `family` (0 handle, 1 tunnel) and `loop`; for
+    /// ParaView, pyvista and meshio.
+    #[arg(long, value_name = "LOOPS.vtk")]
+    pub vtk: Option<PathBuf>,
     /// Height direction of the Reeb graph, `x,y,z` (default: a fixed generic direction).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_direction, allow_hyphen_values = true)]
     pub direction: Option<[f64; 3]>,
@@ -286,45 +292,6 @@ pub enum SelfIntersectionPolicy {
     Error,
     /// Do not check.
     Ignore,
-}
-
-/// The self-intersection check of `hantun loops`: `Ok(Some(warning))` when the mesh
-/// intersects itself and the policy is `warn`, an input error when it is `error`.
-fn check_self_intersections(
-    path: &Path,
-    mesh: &hantun::CompactMesh,
-    policy: SelfIntersectionPolicy,
-) -> Result<Option<String>, Failure> {
-    if policy == SelfIntersectionPolicy::Ignore {
-        return Ok(None);
-    }
-    let x = topology::intersect::self_intersections_of(
-        mesh.positions.points(),
-        &mesh.triangles,
-        mesh.positions.store(),
-    );
-    let (Some([a, b]), Some(shared)) = (x.first_pair, x.first_pair_shared_vertices) else {
-        return Ok(None);
-    };
-    let what = if mesh.polygons != mesh.triangles.len() as u64 {
-        "triangle"
-    } else {
-        "face"
-    };
-    let reason = format!(
-        "intersects {what} {b} ({}): the surface is not embedded, so its handle and tunnel loops are not defined ({} intersecting pairs of triangles in all)",
-        topology::intersect::describe_shared(shared),
-        x.pairs
-    );
-    if policy == SelfIntersectionPolicy::Error {
-        return Err(Failure::Lib(Error::input(
-            path,
-            hantun::error::Element::at(what, a as u64),
-            hantun::error::Position::Unknown,
-            format!("{reason}; --self-intersections warn goes on anyway"),
-        )));
-    }
-    Ok(Some(format!("{}: {what} {a} {reason}", path.display())))
 }
 
 /// `--format`.
@@ -412,11 +379,12 @@ pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// `hantun loops MESH -o LOOPS.json [--obj LOOPS.obj] [--direction x,y,z] [--threads N]`.
+/// `hantun loops MESH -o LOOPS.json [--obj LOOPS.obj] [--ply LOOPS.ply] [--vtk LOOPS.vtk] ...`.
 pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     for out in std::iter::once(&args.output)
         .chain(args.obj.as_ref())
         .chain(args.ply.as_ref())
+        .chain(args.vtk.as_ref())
     {
         if same_file(out, &args.mesh) {
             return Err(Failure::Lib(Error::Options(format!(
@@ -460,7 +428,15 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         0
     };
     // Self-intersections (issue 6): before anything is computed or written.
-    let intersecting = check_self_intersections(&args.mesh, &mesh, args.self_intersections)?;
+    let intersecting = hantun::pipeline::check_self_intersections(
+        &args.mesh,
+        &mesh,
+        match args.self_intersections {
+            SelfIntersectionPolicy::Warn => hantun::pipeline::SelfIntersections::Warn,
+            SelfIntersectionPolicy::Error => hantun::pipeline::SelfIntersections::Error,
+            SelfIntersectionPolicy::Ignore => hantun::pipeline::SelfIntersections::Ignore,
+        },
+    )?;
     if let (Some(w), false) = (&intersecting, args.quiet) {
         let _ = writeln!(io::stderr(), "hantun: warning: {w}");
     }
@@ -479,8 +455,8 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
             ..Default::default()
         }),
     };
-    // The OBJ and PLY views are drawn over the input mesh: only then is it kept to the end.
-    let (mut result, mesh) = match args.obj.is_some() || args.ply.is_some() {
+    // The views are drawn over the input mesh: only then is it kept to the end.
+    let (mut result, mesh) = match args.obj.is_some() || args.ply.is_some() || args.vtk.is_some() {
         true => {
             let mesh = mesh.into_mesh();
             (
@@ -508,12 +484,21 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         result.warnings.insert(0, w);
     }
     monitor.begin(Phase::Write, 0);
+    // The VTK view is the one that can refuse a mesh (too many vertices): before anything
+    // is written, so that an error leaves every output as it was.
+    let vtk_bytes = match (&args.vtk, &mesh) {
+        (Some(_), Some(mesh)) => Some(result.to_vtk(&mesh.positions)?),
+        _ => None,
+    };
     // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
     if let (Some(obj), Some(mesh)) = (&args.obj, &mesh) {
         hantun::output::write_atomic(obj, result.to_obj(&mesh.positions).as_bytes())?;
     }
     if let (Some(ply), Some(mesh)) = (&args.ply, &mesh) {
         hantun::output::write_atomic(ply, &result.to_ply(&mesh.positions, &mesh.triangles))?;
+    }
+    if let (Some(vtk), Some(bytes)) = (&args.vtk, vtk_bytes) {
+        hantun::output::write_atomic(vtk, &bytes)?;
     }
     if args.stats {
         // Figures up to here; the JSON itself is written after.

@@ -1,5 +1,5 @@
-//! Output: the views of a loops file (OBJ polylines, PLY with colored edges) and atomic
-//! writes.
+//! Output: the views of a loops file (OBJ line elements, PLY edges, legacy VTK lines) and
+//! atomic writes.
 //!
 //! The loops file itself (`hantun-loops/1`, its types and JSON) is [`crate::schema`]. Files
 //! are written to a temporary file beside the target and renamed, so that a reader never sees
@@ -13,7 +13,9 @@ use crate::schema::{LoopsFile, HANDLE_COLOR, TUNNEL_COLOR};
 
 impl LoopsFile {
     /// The loops as an OBJ file over all input vertices: one `l a b` element per edge
-    /// (MeshLab reads only the first segment of a longer `l` line), grouped per loop.
+    /// (MeshLab reads only the first segment of a longer `l` line), each loop its own
+    /// object `o handle_i` / `o tunnel_i` (Blender imports each as an object) and group of
+    /// the same name (for readers that split by group only).
     pub fn to_obj(&self, positions: &[[f64; 3]]) -> String {
         let mut s = String::with_capacity(positions.len() * 40);
         s.push_str(
@@ -24,7 +26,7 @@ impl LoopsFile {
         }
         for (family, loops) in [("handle", &self.handles), ("tunnel", &self.tunnels)] {
             for (i, l) in loops.iter().enumerate() {
-                s.push_str(&format!("g {family}_{i}\n"));
+                s.push_str(&format!("o {family}_{i}\ng {family}_{i}\n"));
                 for c in &l.cycles {
                     for k in 0..c.len() {
                         s.push_str(&format!("l {} {}\n", c[k] + 1, c[(k + 1) % c.len()] + 1));
@@ -35,11 +37,41 @@ impl LoopsFile {
         s
     }
 
-    /// The mesh and its loops as a binary little-endian PLY file that MeshLab and Blender
-    /// show: the input vertices (`float x, y, z`), the triangles (`list uchar int
-    /// vertex_indices`), and one `edge` element (`int vertex1, vertex2; uchar red, green,
-    /// blue`) per loop edge (indices are `uint` beyond 2^31 - 1 vertices), handles in [`HANDLE_COLOR`] and tunnels in
-    /// [`TUNNEL_COLOR`], handles first, each loop's walks in order.
+    /// The loop edges in file order: handles first, each loop's walks in order, each walk
+    /// from its first vertex round to it again. Yields `(family, loop index, a, b)`, family
+    /// 0 for handles and 1 for tunnels. Every view lists its edges in this order.
+    fn loop_edges(&self) -> impl Iterator<Item = (u8, u32, u32, u32)> + '_ {
+        [(0u8, &self.handles), (1u8, &self.tunnels)]
+            .into_iter()
+            .flat_map(|(family, loops)| {
+                loops.iter().enumerate().flat_map(move |(i, l)| {
+                    l.cycles.iter().flat_map(move |c| {
+                        (0..c.len()).map(move |k| (family, i as u32, c[k], c[(k + 1) % c.len()]))
+                    })
+                })
+            })
+    }
+
+    /// The number of loop edges over both families.
+    fn loop_edge_count(&self) -> usize {
+        self.handles
+            .iter()
+            .chain(&self.tunnels)
+            .flat_map(|l| &l.cycles)
+            .map(Vec::len)
+            .sum()
+    }
+
+    /// The mesh and its loops as a binary little-endian PLY file: the input vertices
+    /// (`float x, y, z`), the triangles (`list uchar int vertex_indices`), one `edge`
+    /// element (`int vertex1, vertex2`) per loop edge, and beside it, in the same order, one
+    /// `loop_edge` element (`uchar family; int loop; uchar red, green, blue`): family 0 for
+    /// handles and 1 for tunnels, the loop's index in its family, and [`HANDLE_COLOR`] or
+    /// [`TUNNEL_COLOR`]. Indices are `uint` beyond 2^31 - 1 vertices.
+    ///
+    /// The edges carry no other property because readers that take `edge` as an (n, 2)
+    /// array (trimesh) fail on any extra one; the families live in their own element,
+    /// which readers that do not know it skip (MeshLab, Blender).
     ///
     /// # Example
     /// ```
@@ -47,36 +79,31 @@ impl LoopsFile {
     /// let mesh = hantun::Mesh { positions: shape.positions.into(), triangles: shape.faces.into(), polygons: 0 };
     /// let loops = hantun::pipeline::find_loops(&mesh, "torus.ply".as_ref(), &Default::default())?;
     /// let ply = loops.to_ply(&mesh.positions, &mesh.triangles);
-    /// let text = String::from_utf8_lossy(&ply[..400]);
+    /// let text = String::from_utf8_lossy(&ply[..600]);
     /// let edges: usize = loops.handles.iter().chain(&loops.tunnels)
     ///     .flat_map(|l| &l.cycles).map(|c| c.len()).sum();
-    /// assert!(text.contains(&format!("element edge {edges}\n")));
+    /// assert!(text.contains(&format!("element edge {edges}\nproperty int vertex1\nproperty int vertex2\nelement loop_edge {edges}\n")));
     /// # Ok::<(), hantun::Error>(())
     /// ```
     pub fn to_ply(&self, positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<u8> {
-        let edges: usize = self
-            .handles
-            .iter()
-            .chain(&self.tunnels)
-            .flat_map(|l| &l.cycles)
-            .map(Vec::len)
-            .sum();
+        let edges = self.loop_edge_count();
         let index = if positions.len() <= i32::MAX as usize {
             "int"
         } else {
             "uint"
         };
         let header = format!(
-            "ply\nformat binary_little_endian 1.0\ncomment hantun loops: handles and tunnels as colored edges\n\
+            "ply\nformat binary_little_endian 1.0\ncomment hantun loops: handles and tunnels as edges; loop_edge gives each edge's family (0 handle, 1 tunnel), loop and color\n\
              element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
              element face {}\nproperty list uchar {index} vertex_indices\n\
              element edge {edges}\nproperty {index} vertex1\nproperty {index} vertex2\n\
+             element loop_edge {edges}\nproperty uchar family\nproperty int loop\n\
              property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
             positions.len(),
             triangles.len()
         );
         let mut out = Vec::with_capacity(
-            header.len() + positions.len() * 12 + triangles.len() * 13 + edges * 11,
+            header.len() + positions.len() * 12 + triangles.len() * 13 + edges * 16,
         );
         out.extend_from_slice(header.as_bytes());
         for p in positions {
@@ -90,16 +117,84 @@ impl LoopsFile {
                 out.extend_from_slice(&v.to_le_bytes());
             }
         }
-        for (color, loops) in [(HANDLE_COLOR, &self.handles), (TUNNEL_COLOR, &self.tunnels)] {
-            for c in loops.iter().flat_map(|l| &l.cycles) {
-                for k in 0..c.len() {
-                    out.extend_from_slice(&c[k].to_le_bytes());
-                    out.extend_from_slice(&c[(k + 1) % c.len()].to_le_bytes());
-                    out.extend_from_slice(&color);
-                }
-            }
+        for (_, _, a, b) in self.loop_edges() {
+            out.extend_from_slice(&a.to_le_bytes());
+            out.extend_from_slice(&b.to_le_bytes());
+        }
+        for (family, loop_index, _, _) in self.loop_edges() {
+            out.push(family);
+            out.extend_from_slice(&loop_index.to_le_bytes());
+            out.extend_from_slice(&[HANDLE_COLOR, TUNNEL_COLOR][family as usize]);
         }
         out
+    }
+
+    /// The loops as a binary legacy VTK file (version 4.2), an `UNSTRUCTURED_GRID` whose
+    /// points are all input vertices (`double`) and whose cells are one line (VTK cell type
+    /// 3, two points) per loop edge, in the order of [`LoopsFile::to_ply`]'s edges, with
+    /// the cell data `family` (0 handle, 1 tunnel) and `loop` (the loop's index in its
+    /// family), both `int`.
+    ///
+    /// An unstructured grid rather than `POLYDATA`, because meshio's legacy reader reads
+    /// only the grids; ParaView and pyvista read either.
+    ///
+    /// # Errors
+    /// [`Error::Options`] when the mesh has more than 2^31 - 1 vertices: legacy VTK cells
+    /// hold 32-bit signed indices.
+    ///
+    /// # Example
+    /// ```
+    /// let shape = hantun_gen::torus(&hantun_gen::TorusParams::default());
+    /// let mesh = hantun::Mesh { positions: shape.positions.into(), triangles: shape.faces.into(), polygons: 0 };
+    /// let loops = hantun::pipeline::find_loops(&mesh, "torus.ply".as_ref(), &Default::default())?;
+    /// let vtk = loops.to_vtk(&mesh.positions)?;
+    /// assert!(vtk.starts_with(b"# vtk DataFile Version 4.2\n"));
+    /// # Ok::<(), hantun::Error>(())
+    /// ```
+    pub fn to_vtk(&self, positions: &[[f64; 3]]) -> Result<Vec<u8>> {
+        if positions.len() > i32::MAX as usize {
+            return Err(Error::Options(format!(
+                "the VTK view cannot index {} vertices (legacy VTK cells hold 32-bit indices)",
+                positions.len()
+            )));
+        }
+        let edges = self.loop_edge_count();
+        let mut out = Vec::with_capacity(400 + positions.len() * 24 + edges * 28);
+        // Legacy VTK binary data is big-endian, and each block ends with a newline.
+        out.extend_from_slice(
+            format!(
+                "# vtk DataFile Version 4.2\nhantun loops: one line cell per loop edge; cell data family (0 handle, 1 tunnel) and loop\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS {} double\n",
+                positions.len()
+            )
+            .as_bytes(),
+        );
+        for p in positions {
+            for c in p {
+                out.extend_from_slice(&c.to_be_bytes());
+            }
+        }
+        out.extend_from_slice(format!("\nCELLS {edges} {}\n", 3 * edges).as_bytes());
+        for (_, _, a, b) in self.loop_edges() {
+            for v in [2, a as i32, b as i32] {
+                out.extend_from_slice(&v.to_be_bytes());
+            }
+        }
+        out.extend_from_slice(format!("\nCELL_TYPES {edges}\n").as_bytes());
+        for _ in 0..edges {
+            out.extend_from_slice(&3i32.to_be_bytes());
+        }
+        out.extend_from_slice(
+            format!("\nCELL_DATA {edges}\nSCALARS family int 1\nLOOKUP_TABLE default\n").as_bytes(),
+        );
+        for (family, _, _, _) in self.loop_edges() {
+            out.extend_from_slice(&(family as i32).to_be_bytes());
+        }
+        out.extend_from_slice(b"\nSCALARS loop int 1\nLOOKUP_TABLE default\n");
+        for (_, loop_index, _, _) in self.loop_edges() {
+            out.extend_from_slice(&(loop_index as i32).to_be_bytes());
+        }
+        out.push(b'\n');
+        Ok(out)
     }
 }
 

@@ -17,3 +17,4 @@ mod shuffle;
 mod tighten;
 mod util;
 mod verify;
+mod views;

@@ -265,7 +265,7 @@ fn bad_inputs_and_options_exit_2_with_a_message() {
 }
 
 #[test]
-fn loops_ply_has_the_mesh_and_one_colored_edge_per_loop_edge() {
+fn loops_ply_has_the_mesh_plain_edges_and_their_families_beside_them() {
     let dir = tempfile::tempdir().unwrap();
     let (mesh, _) = torus_with_loops(dir.path());
     let json = dir.path().join("l.json");
@@ -302,8 +302,11 @@ fn loops_ply_has_the_mesh_and_one_colored_edge_per_loop_edge() {
     assert_eq!(p0["x"], Property::Float(input.positions[0][0] as f32));
     // The expected edges, from the JSON: consecutive vertices, and last to first.
     let mut expected = Vec::new();
-    for (family, color) in [("handles", HANDLE_COLOR), ("tunnels", TUNNEL_COLOR)] {
-        for l in v[family].as_array().unwrap() {
+    for (family, (key, color)) in [("handles", HANDLE_COLOR), ("tunnels", TUNNEL_COLOR)]
+        .into_iter()
+        .enumerate()
+    {
+        for (i, l) in v[key].as_array().unwrap().iter().enumerate() {
             let w: Vec<i32> = l["vertices"]
                 .as_array()
                 .unwrap()
@@ -311,18 +314,24 @@ fn loops_ply_has_the_mesh_and_one_colored_edge_per_loop_edge() {
                 .map(|x| x.as_i64().unwrap() as i32)
                 .collect();
             for k in 0..w.len() {
-                expected.push((w[k], w[(k + 1) % w.len()], color));
+                expected.push((w[k], w[(k + 1) % w.len()], family as u8, i as i32, color));
             }
         }
     }
     let edges = &parsed.payload["edge"];
+    let info = &parsed.payload["loop_edge"];
     assert_eq!(edges.len(), expected.len());
+    assert_eq!(info.len(), expected.len());
     assert!(expected.len() >= 2 * 3);
-    for (e, (a, b, c)) in edges.iter().zip(&expected) {
+    // trimesh reads `edge` as an (n, 2) array: it must hold the two indices and nothing else.
+    assert!(edges.iter().all(|e| e.len() == 2));
+    for ((e, x), (a, b, family, i, c)) in edges.iter().zip(info).zip(&expected) {
         assert_eq!(e["vertex1"], Property::Int(*a));
         assert_eq!(e["vertex2"], Property::Int(*b));
+        assert_eq!(x["family"], Property::UChar(*family));
+        assert_eq!(x["loop"], Property::Int(*i));
         assert_eq!(
-            [&e["red"], &e["green"], &e["blue"]],
+            [&x["red"], &x["green"], &x["blue"]],
             [
                 &Property::UChar(c[0]),
                 &Property::UChar(c[1]),
