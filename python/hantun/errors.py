@@ -1,0 +1,64 @@
+"""The exceptions of hantun, one per kind of the library's ``hantun::Error``.
+
+Every message is the one the command line prints after ``hantun: error:``.
+
+=========================  =====================  ==================================
+``hantun::Error``          exception              also an instance of
+=========================  =====================  ==================================
+``Input``                  ``InputError``         ``ValueError``
+``Open``                   ``OpenError``          ``OSError``
+``Options``                ``OptionsError``       ``ValueError``
+``Write``                  ``WriteError``         ``OSError``
+``Loops``                  ``LoopsError``         ``ValueError``
+``Unverifiable``           ``UnverifiableError``  (only ``HantunError``)
+``Internal``               ``InternalError``      ``RuntimeError``
+=========================  =====================  ==================================
+
+Each is a ``HantunError``. Bad input (a malformed file, an out-of-range face index, a
+mesh the method cannot take, a bad option) is a ``ValueError``; the command line exits
+with 2 for exactly these and for ``OpenError``.
+"""
+
+
+class HantunError(Exception):
+    """Any error of hantun."""
+
+
+class InputError(HantunError, ValueError):
+    """The mesh is malformed or cannot be taken (names the element and the place)."""
+
+
+class OpenError(HantunError, OSError):
+    """The mesh or loops file cannot be read."""
+
+
+class OptionsError(HantunError, ValueError):
+    """An option is out of range."""
+
+
+class WriteError(HantunError, OSError):
+    """An output or work file could not be written."""
+
+
+class LoopsError(HantunError, ValueError):
+    """A loops document that cannot be checked (not the loops format, or a bad walk)."""
+
+
+class UnverifiableError(HantunError):
+    """A check that cannot be carried out on this geometry."""
+
+
+class InternalError(HantunError, RuntimeError):
+    """A broken internal invariant: a bug in hantun (please report)."""
+
+
+__all__ = [
+    "HantunError",
+    "InputError",
+    "OpenError",
+    "OptionsError",
+    "WriteError",
+    "LoopsError",
+    "UnverifiableError",
+    "InternalError",
+]
