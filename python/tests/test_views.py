@@ -69,3 +69,16 @@ def test_the_obj_view_has_one_object_per_loop(views):
     assert names == [f"handle_{i}" for i in range(len(doc["handles"]))] + [f"tunnel_{i}" for i in range(len(doc["tunnels"]))]
     segments = [tuple(int(x) - 1 for x in l.split()[1:]) for l in text if l.startswith("l ")]
     assert segments == [tuple(r) for r in edges[:, 2:].tolist()]
+
+
+def test_vtk_reads_the_vtk_view(views):
+    """VTK's own legacy reader (ParaView's). pyvista brings VTK, a large wheel that CI does
+    not install, so this runs only where pyvista is."""
+    pv = pytest.importorskip("pyvista")
+    _, d, doc, edges = views
+    g = pv.read(d / "l.vtk")
+    assert g.n_cells == len(edges)
+    assert set(np.asarray(g.celltypes).tolist()) == {3}
+    assert np.array_equal(np.asarray(g.cell_data["family"]), edges[:, 0])
+    assert np.array_equal(np.asarray(g.cell_data["loop"]), edges[:, 1])
+    assert np.array_equal(g.cell_connectivity.reshape(-1, 2), edges[:, 2:])
