@@ -196,3 +196,22 @@ def test_verify_reads_a_loops_file_as_the_cli_does(cli, meshes, tmp_path):
     with pytest.raises(hantun.OpenError) as e:
         hantun.verify(path, missing)
     assert r.returncode == 2 and r.stderr.strip() == f"hantun: {e.value}"
+
+
+def test_a_loop_of_several_pieces_has_cycles_and_no_vertices(cli, meshes, tmp_path):
+    # Untightened, casting has loops of several closed walks ("cycles" in the JSON).
+    path = meshes / "casting.ply"
+    result = hantun.loops_file(path, tighten=False)
+    expected = json.loads(cli_json(cli, tmp_path, path, "--no-tighten"))
+    pieces = 0
+    for family in ("handles", "tunnels"):
+        for mine, theirs in zip(getattr(result, family), expected[family]):
+            if "cycles" in theirs:
+                pieces += 1
+                assert mine.vertices is None
+                assert [c.tolist() for c in mine.cycles] == theirs["cycles"]
+                assert len(mine.edges()) == sum(len(c) for c in theirs["cycles"])
+            else:
+                assert [c.tolist() for c in mine.cycles] == [theirs["vertices"]]
+    assert pieces >= 1
+    assert hantun.verify(path, result)["passed"] is True
