@@ -153,9 +153,12 @@ def _mesh_arrays(mesh: Any, faces: Any) -> Tuple[Any, Any]:
         return mesh, faces
     if hasattr(mesh, "vertices") and hasattr(mesh, "faces"):
         return mesh.vertices, mesh.faces
+    # Open3D's TriangleMesh names its faces `triangles`.
+    if hasattr(mesh, "vertices") and hasattr(mesh, "triangles"):
+        return mesh.vertices, mesh.triangles
     raise TypeError(
         "give vertices and faces arrays, or one object with .vertices and .faces "
-        f"(a trimesh.Trimesh); got {type(mesh).__name__}"
+        f"(a trimesh.Trimesh) or .triangles (an open3d TriangleMesh); got {type(mesh).__name__}"
     )
 
 
@@ -220,7 +223,8 @@ def loops(
     Args:
         vertices: an (n, 3) float array of positions, or a mesh object with ``.vertices``
             and ``.faces`` (a ``trimesh.Trimesh``; load it with ``process=False`` to keep
-            the file's vertex ids) when ``faces`` is not given.
+            the file's vertex ids) or ``.triangles`` (an ``open3d`` ``TriangleMesh``) when
+            ``faces`` is not given.
         faces: an (m, 3) integer array of vertex ids (0-based).
         name: stands for the input in messages and in the JSON's ``input.path``
             (default ``"<arrays>"``).

@@ -215,3 +215,20 @@ def test_a_loop_of_several_pieces_has_cycles_and_no_vertices(cli, meshes, tmp_pa
                 assert [c.tolist() for c in mine.cycles] == [theirs["vertices"]]
     assert pieces >= 1
     assert hantun.verify(path, result)["passed"] is True
+
+
+def test_any_object_with_vertices_and_faces_or_triangles_is_a_mesh(meshes):
+    source = trimesh.load(meshes / "eight.ply", process=False)
+
+    class Faces:
+        vertices = source.vertices.tolist()
+        faces = source.faces.tolist()
+
+    class Triangles:  # as an open3d TriangleMesh names them
+        vertices = np.asarray(source.vertices)
+        triangles = np.asarray(source.faces, dtype=np.int32)
+
+    expected = hantun.loops(source).to_json()
+    assert hantun.loops(Faces()).to_json() == expected
+    assert hantun.loops(Triangles()).to_json() == expected
+    assert len(hantun.loops(Triangles()).handles) == 2
