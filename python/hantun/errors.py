@@ -14,7 +14,9 @@ Every message is the one the command line prints after ``hantun: error:``.
 ``Internal``               ``InternalError``      ``RuntimeError``
 =========================  =====================  ==================================
 
-Each is a ``HantunError``. Bad input (a malformed file, an out-of-range face index, a
+Each is a ``HantunError``. A kind of ``hantun::Error`` that this table does not name yet
+is an ``InputError`` when the command line counts it as bad input (exit 2), else a plain
+``HantunError``. Bad input (a malformed file, an out-of-range face index, a
 mesh the method cannot take, a bad option) is a ``ValueError``; the command line exits
 with 2 for exactly these and for ``OpenError``.
 """

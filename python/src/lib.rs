@@ -29,6 +29,9 @@ fn raise(py: Python<'_>, e: Error) -> PyErr {
         Error::Loops { .. } => "LoopsError",
         Error::Unverifiable(_) => "UnverifiableError",
         Error::Internal(_) => "InternalError",
+        // A kind newer than this mapping: bad input stays a ValueError, as the command
+        // line's exit 2 says it is.
+        e if e.is_bad_input() => "InputError",
         _ => "HantunError",
     };
     let message = e.to_string();
