@@ -258,8 +258,9 @@ struct Run<'a> {
     grown: HashMap<u32, f64>,
     /// The radius each root was grown to within a band.
     confined: HashMap<u32, f64>,
-    /// The bands trees were confined to, as bit sets by vertex.
-    bands: Vec<Vec<u64>>,
+    /// The bands trees were confined to, each as the loop and the width that make it
+    /// ([`tree::band`]): kept small, made again where needed.
+    bands: Vec<(Walks, f64)>,
     /// Per vertex of a loop: the vertices of that loop in its window, and the radius, to be
     /// grown when the vertex, as a root, finds a loop that is chosen.
     windows: HashMap<u32, Vec<(u32, f64)>>,
@@ -303,9 +304,19 @@ impl Run<'_> {
             self.confined.insert(p, r);
         }
         todo.extend(banded);
+        let mut used: Vec<u32> = todo.iter().map(|x| x.2).filter(|&b| b != NO_BAND).collect();
+        used.sort_unstable();
+        used.dedup();
+        let bands: HashMap<u32, Vec<u32>> = used
+            .par_iter()
+            .map(|&b| {
+                let (l, width) = &self.bands[b as usize];
+                (b, tree::band(self.s, l, *width))
+            })
+            .collect();
         let limits = self.limits();
         let (s, ann, coords, observer) = (self.s, self.ann, &self.coords, self.observer);
-        let bands = &self.bands;
+        let bands = &bands;
         let nf = self.families.len();
         observer.add_work(todo.len() as u64);
         let settled = std::sync::atomic::AtomicUsize::new(0);
@@ -327,7 +338,7 @@ impl Run<'_> {
                         offer(&mut pool[f.family], f.class, c);
                     };
                     let with = Some((coords, &limits[..]));
-                    let band = bands.get(band as usize).map(|b| &b[..]);
+                    let band = bands.get(&band).map(|b| &b[..]);
                     t.grow_emitting(s, ann, with, root, radius, None, band, &mut emit);
                     settled.fetch_add(t.settled, std::sync::atomic::Ordering::Relaxed);
                     observer.advance(1);
@@ -427,8 +438,8 @@ impl Run<'_> {
                             fam.loops[*u as usize].clone()
                         } else {
                             let t = t.get_or_insert_with(|| Tree::new(s));
-                            let band = bands.get(*band as usize).map(|b| &b[..]);
-                            vec![t.walk(s, ann, *root, *u, *v, band)]
+                            let band = bands.get(*band as usize).map(|(l, w)| tree::band(s, l, *w));
+                            vec![t.walk(s, ann, *root, *u, *v, band.as_deref())]
                         }
                     },
                 )
@@ -473,7 +484,7 @@ impl Run<'_> {
                 if let Some(w) = self.windows.get(&p) {
                     let r = cap.min((1.0 + 1e-9) * length);
                     let b = self.bands.len() as u32;
-                    self.bands.push(tree::band(self.s, l, BAND * length));
+                    self.bands.push((l.clone(), BAND * length));
                     confined.extend(w.iter().map(|&(v, rv)| (v, rv.min(r), b)));
                 }
             }

@@ -115,6 +115,8 @@ pub(super) struct Tree {
     class: Array<u64>,
     heap: Heap,
     scratch: Vec<u64>,
+    /// The band of a confined growth as a bit set by vertex (allocated at the first).
+    mask: Vec<u64>,
     /// Vertices settled by the last growth.
     pub settled: usize,
 }
@@ -129,6 +131,7 @@ impl Tree {
             class: store.with_capacity(0),
             heap: Heap::default(),
             scratch: Vec::new(),
+            mask: Vec::new(),
             settled: 0,
         }
     }
@@ -154,7 +157,7 @@ impl Tree {
 
     /// Grows the tree from `root` up to `radius`, with the class of every tree path when
     /// `coords` is given; with `until = Some([u, v])`, only until both are settled; within
-    /// `band` (a bit set by vertex) when one is given. Calls `emit` with every canonical
+    /// `band` (its vertices) when one is given. Calls `emit` with every canonical
     /// loop whose class lies in one family and whose (reduced) length is below that
     /// family's limit (`limits`, with the coordinates): each non-tree edge is looked at
     /// once, when its second end is settled, in the pass that relaxes it.
@@ -167,9 +170,18 @@ impl Tree {
         root: u32,
         radius: f64,
         until: Option<[u32; 2]>,
-        band: Option<&[u64]>,
+        band: Option<&[u32]>,
         emit: &mut dyn FnMut(Found<'_>),
     ) {
+        let mut mask = std::mem::take(&mut self.mask);
+        if let Some(b) = band {
+            mask.resize(s.vertex_count().div_ceil(64), 0);
+            for &v in b {
+                mask[v as usize / 64] |= 1 << (v % 64);
+            }
+        }
+        let confined = band.is_some();
+        let band = band.map(|_| &mask[..]);
         // One instance per precision: the position read is then a plain load.
         match s.positions.points() {
             Points::Single(p) => {
@@ -181,6 +193,10 @@ impl Tree {
                 self.grow_in(s, ann, coords, root, radius, until, band, emit, |i| p[i])
             }
         }
+        if confined {
+            mask.fill(0);
+        }
+        self.mask = mask;
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -399,7 +415,7 @@ impl Tree {
         root: u32,
         u: u32,
         v: u32,
-        band: Option<&[u64]>,
+        band: Option<&[u32]>,
     ) -> Vec<u32> {
         let until = Some([u, v]);
         self.grow_emitting(s, ann, None, root, f64::INFINITY, until, band, &mut |_| {});
@@ -441,14 +457,11 @@ fn ancestor(nodes: &[Node], at: &[u32], mut a: usize, mut b: usize) -> usize {
     a
 }
 
-/// The vertices within `width` (along edges) of the vertices of `l`, as a bit set: a
+/// The vertices within `width` (along edges) of the vertices of `l`, in id order: a
 /// corridor to which the trees that refine loop `l` are confined.
-pub(super) fn band(s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u64> {
-    let n = s.vertex_count();
-    let mut bits = vec![0u64; n.div_ceil(64)];
+pub(super) fn band(s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u32> {
     let mut near: std::collections::HashMap<u32, f64> = std::collections::HashMap::new();
     let mut heap = Heap::default();
-    heap.clear();
     for w in l {
         for &v in w {
             near.insert(v, 0.0);
@@ -460,7 +473,6 @@ pub(super) fn band(s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u64> {
         if d > near[&x] {
             continue;
         }
-        bits[x as usize / 64] |= 1 << (x % 64);
         let xi = x as usize;
         for h in starts[xi]..starts[xi + 1] {
             let y = link[h as usize];
@@ -471,7 +483,9 @@ pub(super) fn band(s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u64> {
             }
         }
     }
-    bits
+    let mut out: Vec<u32> = near.into_keys().collect();
+    out.sort_unstable();
+    out
 }
 
 /// Whether some vertex within `delta` (along edges) of `p` satisfies `hit`.
