@@ -309,10 +309,13 @@ impl Run<'_> {
         used.dedup();
         let bands: HashMap<u32, Vec<u32>> = used
             .par_iter()
-            .map(|&b| {
-                let (l, width) = &self.bands[b as usize];
-                (b, tree::band(self.s, l, *width))
-            })
+            .map_init(
+                || Tree::new(self.s),
+                |t, &b| {
+                    let (l, width) = &self.bands[b as usize];
+                    (b, t.band(self.s, l, *width))
+                },
+            )
             .collect();
         let limits = self.limits();
         let (s, ann, coords, observer) = (self.s, self.ann, &self.coords, self.observer);
@@ -438,7 +441,7 @@ impl Run<'_> {
                             fam.loops[*u as usize].clone()
                         } else {
                             let t = t.get_or_insert_with(|| Tree::new(s));
-                            let band = bands.get(*band as usize).map(|(l, w)| tree::band(s, l, *w));
+                            let band = bands.get(*band as usize).map(|(l, w)| t.band(s, l, *w));
                             vec![t.walk(s, ann, *root, *u, *v, band.as_deref())]
                         }
                     },

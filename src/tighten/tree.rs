@@ -391,6 +391,67 @@ impl Tree {
         self.scratch = xw;
     }
 
+    /// The vertices within `width` (along edges) of the vertices of `l`, in id order: a
+    /// corridor to which the trees that refine loop `l` are confined. A multi-source
+    /// Dijkstra in this tree's scratch, which it leaves empty.
+    pub(super) fn band(&mut self, s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u32> {
+        self.reset(&s.link);
+        let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
+        let node = |dist: f64| Node {
+            dist,
+            parent: UNSEEN,
+            edge: 0,
+            cls: 0,
+            depth: UNSEEN,
+            jump: 0,
+            _pad: 0,
+        };
+        // Every vertex reached, to reset `at` (the nodes do not name their vertices here).
+        let mut reached = Vec::new();
+        for w in l {
+            for &v in w {
+                if self.at[v as usize] == UNSEEN {
+                    self.at[v as usize] = self.nodes.len() as u32;
+                    self.nodes.push(node(0.0));
+                    reached.push(v);
+                    self.heap.push(0.0, v);
+                }
+            }
+        }
+        let mut out = Vec::new();
+        while let Some((d, x)) = self.heap.pop() {
+            let tx = self.at[x as usize] as usize;
+            if self.nodes[tx].depth != UNSEEN || d > self.nodes[tx].dist {
+                continue;
+            }
+            self.nodes[tx].depth = 0;
+            out.push(x);
+            for h in starts[x as usize]..starts[x as usize + 1] {
+                let y = link[h as usize];
+                let nd = d + edge_weight(s, x, y);
+                if nd > width {
+                    continue;
+                }
+                let ty = self.at[y as usize];
+                if ty == UNSEEN {
+                    self.at[y as usize] = self.nodes.len() as u32;
+                    self.nodes.push(node(nd));
+                    reached.push(y);
+                    self.heap.push(nd, y);
+                } else if nd < self.nodes[ty as usize].dist {
+                    self.nodes[ty as usize].dist = nd;
+                    self.heap.push(nd, y);
+                }
+            }
+        }
+        for v in reached {
+            self.at[v as usize] = UNSEEN;
+        }
+        self.nodes.clear();
+        out.sort_unstable();
+        out
+    }
+
     /// The tree path from `x` up to the root, `x` first.
     fn path_to_root(&self, mut x: u32) -> Vec<u32> {
         let mut p = vec![x];
@@ -455,37 +516,6 @@ fn ancestor(nodes: &[Node], at: &[u32], mut a: usize, mut b: usize) -> usize {
         }
     }
     a
-}
-
-/// The vertices within `width` (along edges) of the vertices of `l`, in id order: a
-/// corridor to which the trees that refine loop `l` are confined.
-pub(super) fn band(s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u32> {
-    let mut near: std::collections::HashMap<u32, f64> = std::collections::HashMap::new();
-    let mut heap = Heap::default();
-    for w in l {
-        for &v in w {
-            near.insert(v, 0.0);
-            heap.push(0.0, v);
-        }
-    }
-    let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
-    while let Some((d, x)) = heap.pop() {
-        if d > near[&x] {
-            continue;
-        }
-        let xi = x as usize;
-        for h in starts[xi]..starts[xi + 1] {
-            let y = link[h as usize];
-            let nd = d + edge_weight(s, x, y);
-            if nd <= width && near.get(&y).map_or(true, |&e| nd < e) {
-                near.insert(y, nd);
-                heap.push(nd, y);
-            }
-        }
-    }
-    let mut out: Vec<u32> = near.into_keys().collect();
-    out.sort_unstable();
-    out
 }
 
 /// Whether some vertex within `delta` (along edges) of `p` satisfies `hit`.
