@@ -365,6 +365,10 @@ impl Tree {
                 if sealed {
                     nd += seal_penalty(s, xi, yi);
                 }
+                // Past the radius a vertex is never settled: neither queued nor kept.
+                if nd > radius {
+                    continue;
+                }
                 if ty == UNSEEN {
                     at[yi] = nodes.len() as u32;
                     nodes.push(Node {
