@@ -3,6 +3,7 @@
 docs/benchmarks.md ("Tightening").
 
     python3 tools/tighten_figures.py [--meshes DIR] [--runs N] [--exhaustive] [--perturb]
+                                     [--lattice]
 
 Builds nothing: run `cargo build --release --workspace` first. For each closed shared mesh
 it runs `target/release/hantun loops --stats` N times (default 3) and reports the median
@@ -10,7 +11,9 @@ wall time of the `tighten` phase against the other phases together, the vertices
 settled (a measure of its work that does not drift with the host), and the family totals.
 `--exhaustive` adds `--tighten exhaustive` (a tree per vertex: minutes per mesh) and the
 default's gap to it; `--perturb` moves every coordinate by at most 1e-7 of the bounding-box
-diagonal (three seeds) and reports the largest change of a family total.
+diagonal (three seeds) and reports the largest change of a family total. `--lattice` adds
+the 1M-triangle genus-176 lattice (`hantun-gen lattice --dims 4,4,4 --spacing 40
+--thickness 20`, generated into a temporary folder; one run), with its peak resident memory.
 """
 
 import argparse
@@ -43,6 +46,9 @@ ORIGINAL = {
     "rolling_stage": (9.3819, 7.5105),
 }
 
+# Over 30 minutes for a tree at each of its 50K vertices (a tunnel of half the mesh's size).
+EXHAUSTIVE_SKIP = {"rolling_stage"}
+
 MESHES = ["eight", "3holes", "casting", "kitten", "rocker_arm", "fertility", "boot",
           "tray_bottom_cad", "heptoroid", "botijo", "rolling_stage"]
 
@@ -62,7 +68,7 @@ def run(mesh, extra=()):
     tighten = phases.pop("tighten", 0.0)
     totals = tuple(sum(l["length"] for l in doc[k]) for k in ("handles", "tunnels"))
     genus = sum(c["genus"] for c in doc["components"])
-    return tighten, sum(phases.values()), totals, genus, settled
+    return tighten, sum(phases.values()), totals, genus, settled, doc["stats"]["peak_resident"]
 
 
 def read_ply(path):
@@ -109,6 +115,7 @@ def main():
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--exhaustive", action="store_true")
     ap.add_argument("--perturb", action="store_true")
+    ap.add_argument("--lattice", action="store_true")
     a = ap.parse_args()
     if not os.path.isfile(HANTUN):
         sys.exit("build first: cargo build --release --workspace")
@@ -124,7 +131,7 @@ def main():
         totals, genus, settled = runs[0][2], runs[0][3], runs[0][4]
         row = {"name": name, "genus": genus, "tighten": tighten, "rest": rest,
                "totals": totals, "settled": settled}
-        if a.exhaustive:
+        if a.exhaustive and name not in EXHAUSTIVE_SKIP:
             row["exhaustive"] = run(path, ["--tighten", "exhaustive"])[2]
         if a.perturb:
             worst = 0.0
@@ -138,6 +145,18 @@ def main():
         rows.append(row)
         print(f"{name}: done", file=sys.stderr)
 
+    if a.lattice:
+        gen = os.path.join(ROOT, "target", "release", "hantun-gen")
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "lattice.ply")
+            subprocess.run([gen, "lattice", "--dims", "4,4,4", "--spacing", "40",
+                            "--thickness", "20", "-o", path], check=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            t, rest, totals, genus, settled, peak = run(path)
+        rows.append({"name": "lattice 1M", "genus": genus, "tighten": t, "rest": rest,
+                     "totals": totals, "settled": settled, "peak": peak})
+        print("lattice: done", file=sys.stderr)
+
     print("| mesh | genus | settled (M) | tighten s | rest s | tighten / rest | handles |"
           " tunnels | original's best (h / t) |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -148,11 +167,14 @@ def main():
         print(f"| {r['name']} | {r['genus']} | {r['settled'] / 1e6:.3f} |"
               f" {r['tighten']:.3f} | {r['rest']:.3f} |"
               f" {r['tighten'] / r['rest']:.2f} | {h:.4f} | {t:.4f} | {orig} |")
+    for r in (r for r in rows if "peak" in r):
+        print()
+        print(f"{r['name']}: peak resident {r['peak'] / 2**20:.0f} MiB.")
     if a.exhaustive:
         print()
         print("| mesh | exhaustive handles | exhaustive tunnels | default's gap (h / t) |")
         print("|---|---|---|---|")
-        for r in rows:
+        for r in (r for r in rows if "exhaustive" in r):
             (h, t), (eh, et) = r["totals"], r["exhaustive"]
             print(f"| {r['name']} | {eh:.4f} | {et:.4f} |"
                   f" {100 * (h / eh - 1):+.3f} % / {100 * (t / et - 1):+.3f} % |")
@@ -160,7 +182,7 @@ def main():
         print()
         print("| mesh | largest change of a family total under 1e-7 moves (3 seeds) |")
         print("|---|---|")
-        for r in rows:
+        for r in (r for r in rows if "perturb" in r):
             print(f"| {r['name']} | {100 * r['perturb']:.3f} % |")
 
 
