@@ -52,7 +52,7 @@
 //!
 //! Memory: edge lengths are computed where they are needed, from the positions, and classes
 //! are looked up by half-edge, so beyond the surface and [`Classes`] each thread holds 4
-//! bytes per vertex and 24 per vertex of the ball it is growing.
+//! bytes and a bit per vertex and 32 per vertex of the ball it is growing.
 
 use std::cmp::Ordering;
 use std::collections::HashMap;
