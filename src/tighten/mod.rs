@@ -259,7 +259,7 @@ struct Run<'a> {
     /// The radius each root was grown to within a band.
     confined: HashMap<u32, f64>,
     /// The bands trees were confined to, each as the loop and the width that make it
-    /// ([`tree::band`]): kept small, made again where needed.
+    /// (`Tree::band`): kept small, made again where needed.
     bands: Vec<(Walks, f64)>,
     /// Per vertex of a loop: the vertices of that loop in its window, and the radius, to be
     /// grown when the vertex, as a root, finds a loop that is chosen.
