@@ -147,6 +147,31 @@ pub enum Error {
     /// A broken internal invariant: a bug in this library, never the user's fault.
     #[error("internal error (please report): {0}")]
     Internal(String),
+    /// The linking and intersection forms of Steps 4 and 5 failed one of their checks (an
+    /// identity between the forms, a singular intersection form, a kernel of the wrong
+    /// dimension). On an embedded surface that is a bug like [`Error::Internal`]; on a surface
+    /// that intersects itself it is expected, since the push-offs cross the surface, and the
+    /// command line then reports [`Error::SelfIntersecting`] instead.
+    #[error("internal error (please report): {0}")]
+    Forms(String),
+    /// The input intersects itself and the linking forms failed their checks on it
+    /// ([`Error::Forms`]): handle and tunnel loops are defined only for an embedded surface.
+    #[error(
+        "{}: the surface intersects itself ({pairs} intersecting pairs of triangles; the first: {what}s {} and {}), so the linking forms that tell handles from tunnels fail their checks ({detail}); handle and tunnel loops are defined only for an embedded surface, and `hantun info {}` lists the intersections",
+        path.display(), first[0], first[1], path.display()
+    )]
+    SelfIntersecting {
+        /// The mesh as the user named it.
+        path: PathBuf,
+        /// The number of intersecting pairs of triangles.
+        pairs: u64,
+        /// The first intersecting pair (`first[0] < first[1]`).
+        first: [u64; 2],
+        /// What the pair's indices count: `face` (a pure triangle mesh) or `triangle`.
+        what: &'static str,
+        /// The check that failed.
+        detail: String,
+    },
 }
 
 impl Error {
@@ -170,7 +195,11 @@ impl Error {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            Error::Input(_) | Error::Open { .. } | Error::Loops { .. } | Error::Options(_)
+            Error::Input(_)
+                | Error::Open { .. }
+                | Error::Loops { .. }
+                | Error::Options(_)
+                | Error::SelfIntersecting { .. }
         )
     }
 }

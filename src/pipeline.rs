@@ -70,7 +70,8 @@ struct ComponentLoops {
 /// # Errors
 /// An input error naming the first offending element when a component is not a closed
 /// orientable 2-manifold; [`Error::Internal`] when an invariant of the method fails (the
-/// Reeb graph's cycle count, the basis, the linking identities).
+/// Reeb graph's cycle count, the basis); [`Error::Forms`] when the linking forms fail their
+/// checks (a bug on an embedded surface, expected on one that intersects itself).
 ///
 /// # Example
 /// ```

@@ -288,13 +288,22 @@ pub enum SelfIntersectionPolicy {
     Ignore,
 }
 
-/// The self-intersection check of `hantun loops`: `Ok(Some(warning))` when the mesh
-/// intersects itself and the policy is `warn`, an input error when it is `error`.
+/// What the self-intersection check of `hantun loops` found: enough to warn, and to blame
+/// the input when the linking forms fail later.
+struct Intersecting {
+    pairs: u64,
+    first: [u64; 2],
+    what: &'static str,
+    warning: String,
+}
+
+/// The self-intersection check of `hantun loops`: `Ok(Some(..))` when the mesh intersects
+/// itself and the policy is `warn`, an input error when it is `error`.
 fn check_self_intersections(
     path: &Path,
     mesh: &hantun::CompactMesh,
     policy: SelfIntersectionPolicy,
-) -> Result<Option<String>, Failure> {
+) -> Result<Option<Intersecting>, Failure> {
     if policy == SelfIntersectionPolicy::Ignore {
         return Ok(None);
     }
@@ -324,7 +333,38 @@ fn check_self_intersections(
             format!("{reason}; --self-intersections warn goes on anyway"),
         )));
     }
-    Ok(Some(format!("{}: {what} {a} {reason}", path.display())))
+    Ok(Some(Intersecting {
+        pairs: x.pairs,
+        first: [a as u64, b as u64],
+        what,
+        warning: format!("{}: {what} {a} {reason}", path.display()),
+    }))
+}
+
+/// The input's fault, not ours, when the linking forms fail on a mesh that intersects
+/// itself (issue 20); without the check (`ignore`) the user is told how to make it.
+fn blame_intersections(
+    e: Error,
+    path: &Path,
+    found: Option<&Intersecting>,
+    policy: SelfIntersectionPolicy,
+) -> Error {
+    match (e, found) {
+        (Error::Forms(detail), Some(x)) => Error::SelfIntersecting {
+            path: path.to_path_buf(),
+            pairs: x.pairs,
+            first: x.first,
+            what: x.what,
+            detail,
+        },
+        (Error::Forms(detail), None) if policy == SelfIntersectionPolicy::Ignore => {
+            Error::Forms(format!(
+                "{detail} (the mesh was not checked for self-intersections, which cause this: `hantun info {}` checks it)",
+                path.display()
+            ))
+        }
+        (e, _) => e,
+    }
 }
 
 /// `--format`.
@@ -451,6 +491,12 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     // Float coordinates are read in single precision (exactly), which the Reeb stage reads
     // faster and holds in half the memory; what needs double precision widens them.
     let (mut mesh, read) = input::read_compact(&args.mesh, args.format.map(Format::from), &store)?;
+    input::require_faces(
+        &args.mesh,
+        mesh.vertex_count(),
+        mesh.triangles.len(),
+        mesh.polygons,
+    )?;
     let welded = if args.weld {
         let mut wide = mesh.into_mesh();
         let welded = topology::weld(&mut wide);
@@ -461,8 +507,8 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     };
     // Self-intersections (issue 6): before anything is computed or written.
     let intersecting = check_self_intersections(&args.mesh, &mesh, args.self_intersections)?;
-    if let (Some(w), false) = (&intersecting, args.quiet) {
-        let _ = writeln!(io::stderr(), "hantun: warning: {w}");
+    if let (Some(x), false) = (&intersecting, args.quiet) {
+        let _ = writeln!(io::stderr(), "hantun: warning: {}", x.warning);
     }
     let options = hantun::pipeline::LoopOptions {
         holes: match args.holes {
@@ -480,16 +526,26 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         }),
     };
     // The OBJ and PLY views are drawn over the input mesh: only then is it kept to the end.
+    let blame = |e| {
+        blame_intersections(
+            e,
+            &args.mesh,
+            intersecting.as_ref(),
+            args.self_intersections,
+        )
+    };
     let (mut result, mesh) = match args.obj.is_some() || args.ply.is_some() {
         true => {
             let mesh = mesh.into_mesh();
             (
-                hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)?,
+                hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)
+                    .map_err(blame)?,
                 Some(mesh),
             )
         }
         false => (
-            hantun::pipeline::find_loops_owned(mesh, &args.mesh, &options, &monitor)?,
+            hantun::pipeline::find_loops_owned(mesh, &args.mesh, &options, &monitor)
+                .map_err(blame)?,
             None,
         ),
     };
@@ -504,8 +560,8 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     }
     // Recorded first in the loops file; already printed above.
     let printed_early = intersecting.is_some() as usize;
-    if let Some(w) = intersecting {
-        result.warnings.insert(0, w);
+    if let Some(x) = intersecting {
+        result.warnings.insert(0, x.warning);
     }
     monitor.begin(Phase::Write, 0);
     // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.

@@ -90,6 +90,12 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         }
     }
     let mesh = input::read_mesh(&args.mesh)?;
+    input::require_faces(
+        &args.mesh,
+        mesh.vertex_count(),
+        mesh.triangles.len(),
+        mesh.polygons,
+    )?;
     let loops = ParsedLoops::read(&args.loops)?;
     hantun::render::render_to_file(&mesh, &loops, &options, &args.output)?;
     Ok(())

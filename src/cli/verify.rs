@@ -28,6 +28,7 @@ pub fn run(
     let file = ParsedLoops::read(loops)?;
     let store = hantun::storage::Store::in_memory();
     let (mut m, _) = input::read(mesh, format.map(input::Format::from), &store)?;
+    input::require_faces(mesh, m.vertex_count(), m.triangles.len(), m.polygons)?;
     if weld {
         hantun::topology::weld(&mut m);
     }

@@ -108,6 +108,45 @@ pub struct ReadReport {
     pub notes: Vec<String>,
 }
 
+/// Refuses a mesh without triangles, for the commands that need a surface (`loops`,
+/// `verify`, `render`): a point cloud passed by mistake would otherwise look like an empty,
+/// genus-0 surface and pass silently. `hantun info` reports such a file instead.
+///
+/// # Errors
+/// [`Error::Input`] naming `path` and saying how many vertices (and, when every face was
+/// degenerate, how many faces) the file has.
+///
+/// # Example
+/// ```
+/// use std::path::Path;
+/// let cloud = hantun::input::read_bytes(b"OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", Path::new("c.off"), None)?;
+/// let e = hantun::input::require_faces(Path::new("c.off"), cloud.vertex_count(), cloud.triangles.len(), cloud.polygons).unwrap_err();
+/// assert!(e.to_string().contains("no faces"), "{e}");
+/// assert!(e.is_bad_input());
+/// # Ok::<(), hantun::Error>(())
+/// ```
+pub fn require_faces(path: &Path, vertices: usize, triangles: usize, polygons: u64) -> Result<()> {
+    if triangles > 0 {
+        return Ok(());
+    }
+    let reason = if polygons > 0 {
+        format!(
+            "the file has no faces left: all {polygons} of its faces are degenerate (a repeated vertex), over {vertices} vertices"
+        )
+    } else if vertices == 0 {
+        "the file has no faces (and no vertices): it is empty; a surface of triangles is needed"
+            .to_string()
+    } else {
+        format!("the file has no faces, only {vertices} vertices (a point cloud?); a surface of triangles is needed")
+    };
+    Err(Error::input(
+        path,
+        Element::named("face"),
+        Position::Unknown,
+        reason,
+    ))
+}
+
 /// Reads the mesh in `path` (`-` for standard input) as [`read_mesh_in`] does, in the given
 /// format or the one the data shows, and says what it found.
 ///

@@ -34,7 +34,8 @@
 //!    identity `Lk(a, b+) + Lk(a, b-) = a . b` of the notes before reduction mod 2), and the
 //!    two crossing counts agree. A pair that fails is computed again along the other fixed
 //!    directions, then with `eps` 64 times smaller; a pair that still fails is an
-//!    [`Error::Internal`] naming it. The forms are checked again mod 2 (`plus + minus =
+//!    [`Error::Forms`] naming it (a bug on an embedded surface; expected where the surface
+//!    intersects itself, since a push-off may cross it). The forms are checked again mod 2 (`plus + minus =
 //!    intersection`, `plus = minus^T`, `intersection` symmetric with zero diagonal) before
 //!    they are returned: a wrong answer is never returned.
 //!
@@ -141,7 +142,7 @@ impl LinkingNumbers {
     /// `intersection` symmetric with zero diagonal.
     ///
     /// # Errors
-    /// [`Error::Internal`] naming the first pair that breaks an identity.
+    /// [`Error::Forms`] naming the first pair that breaks an identity.
     pub fn forms(&self) -> Result<LinkingForms> {
         let m = self.count;
         let odd = |x: i64| x & 1 == 1;
@@ -162,7 +163,7 @@ impl LinkingNumbers {
                 } else {
                     continue;
                 };
-                return Err(Error::Internal(format!(
+                return Err(Error::Forms(format!(
                     "linking: cycles {i} and {j}: {fail} (mod 2)"
                 )));
             }
@@ -688,7 +689,7 @@ fn linking_numbers_with(
         }
     }
     if let Some((i, j, why)) = pending.first() {
-        return Err(Error::Internal(format!(
+        return Err(Error::Forms(format!(
             "linking: cycles {i} and {j}: {why}, in all {} passes (projection directions and \
              push distances; {} pairs failed)",
             attempts.len(),

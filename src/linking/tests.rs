@@ -70,7 +70,7 @@ fn pushes_through_the_solid_are_caught_and_retried() {
     )
     .unwrap_err();
     assert!(
-        matches!(&err, Error::Internal(msg) if msg.contains("but the intersection number is")),
+        matches!(&err, Error::Forms(msg) if msg.contains("but the intersection number is")),
         "{err}"
     );
     let mut attempts = wild.to_vec();

@@ -38,8 +38,9 @@ pub struct Classified {
 /// Classifies: `basis` must be 2g closed walks forming a basis of H1 of the surface.
 ///
 /// # Errors
-/// [`Error::Internal`] when the loops are not a basis (the intersection form is singular) or
-/// a kernel does not have dimension g: either is a bug, never a property of the input.
+/// [`Error::Forms`] when the loops are not a basis (the intersection form is singular) or
+/// a kernel does not have dimension g: either is a bug on an embedded surface, and expected on
+/// one that intersects itself (its push-offs cross it).
 pub fn classify(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
@@ -75,7 +76,7 @@ pub fn classify_bounded(
     }
     let forms = linking::linking_numbers_blocked(positions, faces, basis, max_edges)?.forms()?;
     if z2::rank(&forms.intersection) != m {
-        return Err(Error::Internal(
+        return Err(Error::Forms(
             "the lifted and dual loops are not a basis of H1 (singular intersection form)".into(),
         ));
     }
@@ -106,7 +107,7 @@ fn choose(
     let m = lengths.len();
     let kernel = z2::left_kernel(form);
     if kernel.len() != genus {
-        return Err(Error::Internal(format!(
+        return Err(Error::Forms(format!(
             "the {what} space has dimension {} instead of the genus {genus}",
             kernel.len()
         )));
@@ -165,7 +166,7 @@ fn choose(
         }
     }
     if chosen.len() != genus {
-        return Err(Error::Internal(format!(
+        return Err(Error::Forms(format!(
             "found {} independent {what}s, not {genus}",
             chosen.len()
         )));

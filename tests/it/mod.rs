@@ -3,6 +3,7 @@
 mod bounded;
 mod cli;
 mod corpus;
+mod faults;
 mod gen_shapes;
 mod holes;
 mod intersect;
