@@ -144,6 +144,22 @@ pub enum Error {
     /// bug.
     #[error("cannot verify: {0}")]
     Unverifiable(String),
+    /// A spill file could not be made or given its space in the work directory: as a rule
+    /// its file system is full. An environment failure, not bad input.
+    #[error(
+        "the work directory {} cannot hold a spill file of {}: {reason} ({} free there); free space there, give another --work-dir, or a larger --memory-budget",
+        path.display(), human_bytes(*needed), free.map_or("unknown bytes".to_string(), human_bytes)
+    )]
+    WorkDir {
+        /// The work directory.
+        path: PathBuf,
+        /// The bytes the file needed.
+        needed: u64,
+        /// The bytes free on the directory's file system then, when known.
+        free: Option<u64>,
+        /// The operating system's reason.
+        reason: String,
+    },
     /// A broken internal invariant: a bug in this library, never the user's fault.
     #[error("internal error (please report): {0}")]
     Internal(String),
@@ -172,6 +188,11 @@ pub enum Error {
         /// The check that failed.
         detail: String,
     },
+}
+
+/// `12345678 bytes (11.8 MiB)`.
+fn human_bytes(b: u64) -> String {
+    format!("{b} bytes ({:.1} MiB)", b as f64 / (1u64 << 20) as f64)
 }
 
 impl Error {

@@ -404,6 +404,7 @@ fn component_loops(
             surface,
         });
     }
+    surface.store().check()?;
     observer.begin(Phase::Lift, faces);
     let cycles = loops::cycle_basis(&graph, rank);
     let initial = loops::lift(&surface, &graph, order, rank, &cycles);
@@ -411,6 +412,7 @@ fn component_loops(
     // size is kept beyond the surface.
     drop((identity, cycles, graph));
     observer.advance(faces);
+    surface.store().check()?;
     observer.begin(Phase::Link, 2 * genus as u64);
     let saddles = initial.saddles;
     let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
@@ -435,9 +437,11 @@ fn component_loops(
     if let Some(options) = tighten_options {
         // Step 6. Round 1 grows trees at the saddles p_i and at each loop's lowest point.
         observer.advance(2 * genus as u64);
+        surface.store().check()?;
         observer.begin(Phase::Annotate, faces);
         let ann = tighten::Classes::new(&surface);
         observer.advance(faces);
+        surface.store().check()?;
         observer.begin(Phase::Tighten, 0);
         // The lowest point: the smallest sweep position, the local id itself.
         let lowest = |l: &Vec<Vec<u32>>| l.iter().flatten().copied().min();

@@ -252,8 +252,8 @@ pub struct LoopsArgs {
     /// half the available memory, at most 3/4 of the data limit `prlimit --data` sets).
     #[arg(long, value_name = "SIZE", value_parser = hantun::storage::budget::parse_size)]
     pub memory_budget: Option<u64>,
-    /// Directory for spill files (default: a fresh temporary directory, removed at exit,
-    /// on error and on Ctrl-C). Spill files have no name: nothing is left in it.
+    /// Directory for spill files (default: the system's temporary directory, `TMPDIR` or
+    /// `/tmp`). Spill files have no name: nothing is left in it, even after `kill -9`.
     #[arg(long, value_name = "DIR")]
     pub work_dir: Option<PathBuf>,
     /// What to do with holes (boundary loops): `seal` closes each with a cone over its
@@ -409,18 +409,11 @@ pub enum Holes {
     Error,
 }
 
-/// On Ctrl-C (or SIGTERM), removes the temporary work directory and exits with 130; the
-/// spill files in it have no name and vanish with the process.
-fn remove_on_interrupt(store: &Store) {
-    let dir = store.work_dir().map(Path::to_path_buf);
-    let temporary = dir
-        .as_ref()
-        .and_then(|d| d.file_name())
-        .is_some_and(|n| n.to_string_lossy().starts_with("hantun-"));
+/// On Ctrl-C, SIGTERM (what supervisors send) or SIGHUP: a message and exit 130 at once.
+/// Nothing needs removing: spill files and unfinished outputs have no name and vanish with
+/// the process, as they do on SIGKILL.
+pub(crate) fn exit_on_interrupt() {
     let _ = ctrlc::set_handler(move || {
-        if let (true, Some(d)) = (temporary, &dir) {
-            let _ = std::fs::remove_dir_all(d);
-        }
         let _ = writeln!(io::stderr(), "hantun: interrupted");
         std::process::exit(130);
     });
@@ -484,13 +477,14 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         Some(b) => Store::bounded(b, args.work_dir.as_deref())?,
         None => Store::in_memory(),
     };
-    remove_on_interrupt(&store);
+    exit_on_interrupt();
     let bars = !args.quiet && io::stderr().is_terminal();
     let monitor = monitor::Monitor::new(bars, args.stats);
     monitor.begin(Phase::Read, 0);
     // Float coordinates are read in single precision (exactly), which the Reeb stage reads
     // faster and holds in half the memory; what needs double precision widens them.
     let (mut mesh, read) = input::read_compact(&args.mesh, args.format.map(Format::from), &store)?;
+    store.check()?;
     input::require_faces(
         &args.mesh,
         mesh.vertex_count(),
@@ -563,6 +557,9 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
     if let Some(x) = intersecting {
         result.warnings.insert(0, x.warning);
     }
+    // A spill file that the work directory could not hold (a full disk) ends the run here at
+    // the latest, before anything is written.
+    store.check()?;
     monitor.begin(Phase::Write, 0);
     // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
     if let (Some(obj), Some(mesh)) = (&args.obj, &mesh) {
@@ -590,12 +587,6 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         result.stats = Some(stats);
     } else {
         monitor.finish();
-    }
-    if store.stats().fallbacks > 0 {
-        result.warnings.push(format!(
-            "{} arrays could not be spilled to the work directory and stayed in memory",
-            store.stats().fallbacks
-        ));
     }
     hantun::output::write_atomic(&args.output, result.to_json()?.as_bytes()).map_err(
         |e| match e {

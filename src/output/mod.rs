@@ -2,8 +2,9 @@
 //! writes.
 //!
 //! The loops file itself (`hantun-loops/1`, its types and JSON) is [`crate::schema`]. Files
-//! are written to a temporary file beside the target and renamed, so that a reader never sees
-//! half a file and an error leaves the target untouched.
+//! are written to an unnamed file in the target's directory and linked into place
+//! ([`write_atomic`]), so that a reader never sees half a file, and an error or a kill leaves
+//! the target untouched and nothing beside it.
 
 use std::io::Write;
 use std::path::Path;
@@ -103,8 +104,16 @@ impl LoopsFile {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, flushed,
-/// then renamed over the target. `-` writes to standard output.
+/// Writes `bytes` to `path` atomically: the target shows either its old content or all of the
+/// new one, and nothing else is left in its directory, even when the process is killed
+/// (`SIGKILL`) while writing. `-` writes to standard output.
+///
+/// On Linux the bytes go to an unnamed file in the target's directory (`O_TMPFILE`), flushed,
+/// then linked into place: under the target's name when there is none yet, otherwise under a
+/// temporary name that is renamed over the target at once (a kill in the microseconds
+/// between the two leaves that name behind). Where `O_TMPFILE` is not supported, a named
+/// temporary file beside the target is written and renamed. Either way an error leaves the
+/// target as it was, and a full file system is an error, not a truncated output.
 ///
 /// # Example
 /// ```
@@ -133,6 +142,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
+    #[cfg(target_os = "linux")]
+    if unnamed::write(dir, path, bytes).map_err(err)? {
+        return Ok(());
+    }
     let mut builder = tempfile::Builder::new();
     builder.prefix(".hantun-").suffix(".tmp");
     // A temporary file is private (0600) by default; the result is an ordinary output, so
@@ -148,4 +161,72 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     tmp.as_file().sync_all().map_err(err)?;
     tmp.persist(path).map_err(|e| err(e.error))?;
     Ok(())
+}
+
+/// Outputs through unnamed files (`O_TMPFILE`), linked into place once complete.
+#[cfg(target_os = "linux")]
+mod unnamed {
+    use std::fs::File;
+    use std::io::{self, Write};
+    use std::os::fd::AsRawFd;
+    use std::path::Path;
+
+    use rustix::fs::{linkat, openat, AtFlags, Mode, OFlags, CWD};
+    use rustix::io::Errno;
+
+    /// Writes `bytes` to `path` through an unnamed file in `dir`; `Ok(false)` when the file
+    /// system cannot make unnamed files (the caller then falls back to a named one).
+    pub(super) fn write(dir: &Path, path: &Path, bytes: &[u8]) -> io::Result<bool> {
+        // The kernel applies the umask to this mode, as for any new file.
+        let fd = match openat(
+            CWD,
+            dir,
+            OFlags::TMPFILE | OFlags::WRONLY | OFlags::CLOEXEC,
+            Mode::from_raw_mode(0o666),
+        ) {
+            Ok(fd) => fd,
+            // Kernels and file systems without O_TMPFILE.
+            Err(Errno::OPNOTSUPP | Errno::ISDIR | Errno::INVAL) => return Ok(false),
+            Err(e) => return Err(e.into()),
+        };
+        let mut file = File::from(fd);
+        file.write_all(bytes)?;
+        file.sync_all()?;
+        // linkat(AT_EMPTY_PATH) needs CAP_DAC_READ_SEARCH; the /proc link of the descriptor
+        // works for everyone.
+        let proc = format!("/proc/self/fd/{}", file.as_raw_fd());
+        match linkat(CWD, proc.as_str(), CWD, path, AtFlags::SYMLINK_FOLLOW) {
+            Ok(()) => return Ok(true),
+            Err(Errno::EXIST) => {}
+            // No /proc: a named temporary file instead.
+            Err(Errno::NOENT) if !Path::new("/proc/self/fd").is_dir() => return Ok(false),
+            Err(e) => return Err(e.into()),
+        }
+        // The target exists: link under a fresh name beside it and rename over it.
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+        for attempt in 0u32..1000 {
+            let tmp = dir.join(format!(
+                ".{}.hantun-{}-{attempt}.tmp",
+                name.as_deref().unwrap_or("out"),
+                std::process::id()
+            ));
+            match linkat(CWD, proc.as_str(), CWD, &tmp, AtFlags::SYMLINK_FOLLOW) {
+                Ok(()) => {
+                    return match std::fs::rename(&tmp, path) {
+                        Ok(()) => Ok(true),
+                        Err(e) => {
+                            let _ = std::fs::remove_file(&tmp);
+                            Err(e)
+                        }
+                    };
+                }
+                Err(Errno::EXIST) => continue,
+                Err(e) => return Err(e.into()),
+            }
+        }
+        Err(io::Error::new(
+            io::ErrorKind::AlreadyExists,
+            "no free temporary name beside the output",
+        ))
+    }
 }

@@ -44,23 +44,18 @@ struct Inner {
     spilled_peak: AtomicU64,
     /// Arrays that should have spilled but whose file could not be made.
     fallbacks: AtomicU64,
-    dir: Option<WorkDir>,
+    /// The directory of spill files; only unnamed files are made in it.
+    dir: Option<PathBuf>,
+    /// The first spill file that could not be made or reserved ([`Store::check`]).
+    fault: Mutex<Option<SpillFault>>,
 }
 
-/// The directory of spill files.
-enum WorkDir {
-    /// A fresh directory that the store removes when its last clone is dropped.
-    Temp(Mutex<Option<tempfile::TempDir>>, PathBuf),
-    /// A directory the user named; only unnamed files are made in it.
-    Given(PathBuf),
-}
-
-impl WorkDir {
-    fn path(&self) -> &Path {
-        match self {
-            WorkDir::Temp(_, p) | WorkDir::Given(p) => p,
-        }
-    }
+/// Why a spill file could not be had.
+#[derive(Debug, Clone)]
+struct SpillFault {
+    needed: u64,
+    free: Option<u64>,
+    reason: String,
 }
 
 /// Figures of a store's use, for `--stats`.
@@ -97,7 +92,7 @@ impl Store {
         Store::with(u64::MAX, None)
     }
 
-    fn with(heap_limit: u64, dir: Option<WorkDir>) -> Store {
+    fn with(heap_limit: u64, dir: Option<PathBuf>) -> Store {
         Store(Arc::new(Inner {
             budget: None,
             heap_limit,
@@ -108,13 +103,15 @@ impl Store {
             spilled_peak: AtomicU64::new(0),
             fallbacks: AtomicU64::new(0),
             dir,
+            fault: Mutex::new(None),
         }))
     }
 
     /// A store for a memory budget of `budget` bytes: its heap arrays stay under
     /// [`super::budget::heap_share`] of it; larger demands go to unnamed files in
-    /// `work_dir`, or in a fresh temporary directory (removed when the store is dropped)
-    /// when `work_dir` is `None`. Half the budget is for the stages' own working memory
+    /// `work_dir`, or in the system's temporary directory ([`std::env::temp_dir`]: `TMPDIR`
+    /// or `/tmp`) when `work_dir` is `None`. The files have no name, so no directory of
+    /// their own is needed, and nothing is left even when the process is killed. Half the budget is for the stages' own working memory
     /// ([`Store::working_memory`]).
     ///
     /// # Errors
@@ -129,24 +126,15 @@ impl Store {
                         p.display()
                     )));
                 }
-                WorkDir::Given(p.to_path_buf())
+                p.to_path_buf()
             }
-            None => {
-                let t = tempfile::Builder::new()
-                    .prefix("hantun-")
-                    .tempdir()
-                    .map_err(|e| {
-                        Error::Options(format!("cannot make a temporary work directory: {e}"))
-                    })?;
-                let p = t.path().to_path_buf();
-                WorkDir::Temp(Mutex::new(Some(t)), p)
-            }
+            None => std::env::temp_dir(),
         };
         // Fail now rather than at the first spill.
-        tempfile::tempfile_in(dir.path()).map_err(|e| {
+        tempfile::tempfile_in(&dir).map_err(|e| {
             Error::Options(format!(
                 "cannot make files in the work directory {}: {e}",
-                dir.path().display()
+                dir.display()
             ))
         })?;
         let mut store = Store::with(heap_limit, Some(dir));
@@ -179,15 +167,39 @@ impl Store {
 
     /// The directory of spill files, if the store may spill.
     pub fn work_dir(&self) -> Option<&Path> {
-        self.0.dir.as_ref().map(WorkDir::path)
+        self.0.dir.as_deref()
     }
 
-    /// Removes the temporary work directory now (it is empty: spill files have no name).
-    /// Used by an interrupt handler, which cannot wait for the store to be dropped.
-    pub fn remove_work_dir(&self) {
-        if let Some(WorkDir::Temp(t, _)) = &self.0.dir {
-            if let Ok(mut t) = t.lock() {
-                t.take();
+    /// The first failure to make or reserve a spill file, as an error naming the work
+    /// directory, the bytes needed and the bytes free there (the file system is full, as a
+    /// rule). The array that failed stayed on the heap, so the computation went on; the
+    /// stages call this at each phase and the command line before it writes anything.
+    ///
+    /// # Errors
+    /// [`Error::WorkDir`] when a spill file could not be had.
+    pub fn check(&self) -> Result<()> {
+        let fault = self.0.fault.lock().map(|f| f.clone()).unwrap_or(None);
+        match (fault, &self.0.dir) {
+            (Some(f), Some(dir)) => Err(Error::WorkDir {
+                path: dir.clone(),
+                needed: f.needed,
+                free: f.free,
+                reason: f.reason,
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// Records the first spill failure for [`Store::check`].
+    fn fail(&self, needed: u64, e: &std::io::Error) {
+        self.0.fallbacks.fetch_add(1, Ordering::Relaxed);
+        if let Ok(mut f) = self.0.fault.lock() {
+            if f.is_none() {
+                *f = Some(SpillFault {
+                    needed,
+                    free: self.0.dir.as_deref().and_then(free_bytes),
+                    reason: e.to_string(),
+                });
             }
         }
     }
@@ -306,8 +318,9 @@ impl Store {
         let dir = self.0.dir.as_ref()?;
         let bytes = bytes.max(4096);
         let make = || -> std::io::Result<(File, memmap2::MmapMut)> {
-            let file = tempfile::tempfile_in(dir.path())?;
+            let file = tempfile::tempfile_in(dir)?;
             file.set_len(bytes)?;
+            reserve(&file, 0, bytes)?;
             // SAFETY: the file is unnamed (O_TMPFILE) and private to this process, so no
             // other process can change or truncate it while it is mapped; it is only resized
             // through `Array::grow`, which drops the old map first.
@@ -322,11 +335,55 @@ impl Store {
                 note_peak(&inner.spilled_peak, &inner.spilled_now);
                 Some(x)
             }
-            Err(_) => {
-                self.0.fallbacks.fetch_add(1, Ordering::Relaxed);
+            Err(e) => {
+                self.fail(bytes, &e);
                 None
             }
         }
+    }
+}
+
+/// Gives `len` bytes of `file` from `offset` on blocks of their own on its file system: a
+/// store to a mapped page that the file system cannot back is a signal (SIGBUS), not an
+/// error, so a full disk must be met here, as an error, before the file is mapped.
+fn reserve(file: &File, offset: u64, len: u64) -> std::io::Result<()> {
+    if len == 0 {
+        return Ok(());
+    }
+    #[cfg(target_os = "linux")]
+    match rustix::fs::fallocate(file, rustix::fs::FallocateFlags::empty(), offset, len) {
+        Ok(()) => return Ok(()),
+        // File systems without fallocate: write the zeros (what posix_fallocate does).
+        Err(rustix::io::Errno::OPNOTSUPP) => {}
+        Err(e) => return Err(e.into()),
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileExt;
+        let zeros = vec![0u8; 1 << 20];
+        let mut at = offset;
+        while at < offset + len {
+            let n = (offset + len - at).min(zeros.len() as u64) as usize;
+            file.write_all_at(&zeros[..n], at)?;
+            at += n as u64;
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = (file, offset);
+    Ok(())
+}
+
+/// Bytes free for an unprivileged user on the file system of `dir`.
+fn free_bytes(dir: &Path) -> Option<u64> {
+    #[cfg(target_os = "linux")]
+    {
+        let v = rustix::fs::statvfs(dir).ok()?;
+        Some(v.f_bavail.saturating_mul(v.f_frsize))
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        let _ = dir;
+        None
     }
 }
 
@@ -493,6 +550,7 @@ impl<T: Pod> Array<T> {
                 let grown = map
                     .flush_async()
                     .and_then(|_| file.set_len(bytes))
+                    .and_then(|_| reserve(file, old_bytes, bytes - old_bytes))
                     .and_then(|_| {
                         // SAFETY: as in `Store::spill_file`; the file was only extended, and the
                         // old map is replaced (and so unmapped) right after.
@@ -510,9 +568,10 @@ impl<T: Pod> Array<T> {
                         note_peak(&inner.spilled_peak, &inner.spilled_now);
                         *map = m;
                     }
-                    Err(_) => {
-                        // Move to the heap rather than fail (counted as a fallback).
-                        self.store.0.fallbacks.fetch_add(1, Ordering::Relaxed);
+                    Err(e) => {
+                        // Move to the heap for now; the store reports the fault at the next
+                        // phase (`Store::check`).
+                        self.store.fail(bytes, &e);
                         let mut v: Vec<T> = Vec::with_capacity(cap);
                         v.extend_from_slice(bytemuck::cast_slice(&map[..self.len * size]));
                         self.store.take_heap_unchecked(new_bytes);
@@ -809,18 +868,16 @@ mod tests {
     }
 
     #[test]
-    fn the_temporary_directory_goes_with_the_store() {
-        let store = Store::bounded(0, None).unwrap();
-        let dir = store.work_dir().unwrap().to_path_buf();
-        assert!(dir.is_dir());
+    fn spill_files_have_no_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::bounded(0, Some(dir.path())).unwrap();
         let a: Array<u8> = store.zeroed(100_000);
         assert!(a.is_spilled());
-        // Spill files have no name.
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
-        drop(store);
-        assert!(dir.is_dir(), "arrays still hold the store");
-        drop(a);
-        assert!(!dir.exists());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        assert!(store.check().is_ok());
+        // The default work directory is the system's: no directory of our own to leave.
+        let store = Store::bounded(0, None).unwrap();
+        assert_eq!(store.work_dir(), Some(std::env::temp_dir().as_path()));
     }
 
     #[test]
