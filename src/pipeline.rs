@@ -416,10 +416,12 @@ fn component_loops(
     observer.begin(Phase::Link, 2 * genus as u64);
     let saddles = initial.saddles;
     let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
-    // Linking memory: about 40 bytes per walk edge and 8 MiB for the grid at the peak
-    // (measured; 100 leaves room), kept within the store's working memory.
+    // Linking memory beside the store's tables (crossings, edge table; spilled in a bounded
+    // run): the basis and its reduced walks, about 8 bytes a walk edge, and 8 MiB for the
+    // grid at the peak; 16 leaves room, within the store's working memory. Past that the
+    // basis is cut in blocks, whose cost grows with their number (issue 20).
     let max_edges = surface.store().working_memory().map_or(usize::MAX, |b| {
-        (b.saturating_sub(8 << 20) / 100).max(1 << 12) as usize
+        (b.saturating_sub(8 << 20) / 16).max(1 << 12) as usize
     });
     let classified = classify::classify_bounded(
         surface.positions.points(),
@@ -430,6 +432,7 @@ fn component_loops(
         &basis,
         genus as usize,
         max_edges,
+        surface.store(),
     )?;
     drop(basis);
     let mut handles: Vec<Vec<Vec<u32>>> = classified.handles.into_iter().map(|c| c.walks).collect();

@@ -73,6 +73,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::geometry::V3;
 use crate::mesh::Points;
+use crate::storage::{Array, Store};
 pub use crossings::GridStats;
 use surface::{Corners, Crossing, Rotation};
 pub use z2::{BitMatrix, BitVec};
@@ -282,15 +283,41 @@ pub enum Faces<'a> {
 /// vertices.
 struct Prepared<'a> {
     walks: Vec<std::borrow::Cow<'a, [u32]>>,
-    crossings: Vec<Vec<Crossing>>,
+    crossings: Crossings,
     center: V3,
     rotation: Rotation<'a>,
 }
+
+/// The crossings of every cycle's left push-off, end to end in one store array (about two a
+/// walk edge, 8 bytes each: the largest table of the linking step, so a bounded run keeps it
+/// in a spill file).
+struct Crossings {
+    all: Array<Crossing>,
+    /// Cycle `c`'s crossings are `all[starts[c]..starts[c + 1]]`.
+    starts: Vec<usize>,
+}
+
+impl Crossings {
+    fn of(&self, c: usize) -> &[Crossing] {
+        &self.all[self.starts[c]..self.starts[c + 1]]
+    }
+}
+
+impl std::ops::Index<usize> for Crossings {
+    type Output = [Crossing];
+    fn index(&self, c: usize) -> &[Crossing] {
+        self.of(c)
+    }
+}
+
+/// Cycles whose crossings are made at once (in parallel) before they go to the store.
+const CROSSING_BATCH: usize = 64;
 
 fn prepare<'a>(
     positions: Points,
     faces: Faces<'a>,
     cycles: &'a [Vec<u32>],
+    store: &Store,
 ) -> Result<Prepared<'a>> {
     let nv = positions.len();
     for (c, w) in cycles.iter().enumerate() {
@@ -315,11 +342,21 @@ fn prepare<'a>(
             Rotation::Rings { starts, link }
         }
     };
-    let crossings = walks
-        .par_iter()
-        .enumerate()
-        .map(|(c, w)| rotation.left_crossings(c, w))
-        .collect::<Result<Vec<_>>>()?;
+    let mut crossings = Crossings {
+        all: store.with_capacity(0),
+        starts: vec![0],
+    };
+    for (b, batch) in walks.chunks(CROSSING_BATCH).enumerate() {
+        let made = batch
+            .par_iter()
+            .enumerate()
+            .map(|(k, w)| rotation.left_crossings(b * CROSSING_BATCH + k, w))
+            .collect::<Result<Vec<_>>>()?;
+        for cs in made {
+            crossings.all.extend_from_slice(&cs);
+            crossings.starts.push(crossings.all.len());
+        }
+    }
     // Coordinates relative to the middle of the walks keep the pushed points' rounding small.
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -427,7 +464,12 @@ pub fn push_offs(
     cycles: &[Vec<u32>],
 ) -> Result<Vec<PushOff>> {
     let positions = Points::from(positions);
-    let prep = prepare(positions, Faces::Triangles(triangles), cycles)?;
+    let prep = prepare(
+        positions,
+        Faces::Triangles(triangles),
+        cycles,
+        &Store::in_memory(),
+    )?;
     let back = |v: &V3| crate::geometry::add(*v, prep.center);
     (0..cycles.len())
         .into_par_iter()
@@ -515,20 +557,36 @@ pub fn linking_numbers_on(
     faces: Faces,
     cycles: &[Vec<u32>],
 ) -> Result<LinkingNumbers> {
+    linking_numbers_in(positions, faces, cycles, &Store::in_memory())
+}
+
+/// [`linking_numbers_on`] with its tables of the basis's size (the crossings of the
+/// push-offs, the edge table of the intersection numbers: about 32 bytes a walk edge) from
+/// `store`, in spill files beyond its heap share. The same numbers.
+///
+/// # Errors
+/// As [`linking_forms`].
+pub fn linking_numbers_in(
+    positions: Points,
+    faces: Faces,
+    cycles: &[Vec<u32>],
+    store: &Store,
+) -> Result<LinkingNumbers> {
     let attempts: Vec<(f64, V3)> = [1.0, EPS_SHRINK]
         .iter()
         .flat_map(|&f| DIRECTIONS.iter().map(move |&d| (REL_EPS * f, d)))
         .collect();
-    linking_numbers_with(positions, faces, cycles, &attempts)
+    linking_numbers_with(positions, faces, cycles, &attempts, store)
 }
 
 /// [`linking_numbers`] within a memory bound: the cycles are cut into blocks of at most
 /// `max_edges / 2` walk edges (a cycle longer than that is a block of its own), and each
-/// pair of blocks is computed by [`linking_numbers`] on the union of the two. The memory of
-/// one call grows with the walk edges it holds (measured: about 200 bytes per walk edge at
-/// the peak), so the peak follows `max_edges`, not the total. Linking and intersection
-/// numbers are exact integers, so the result is the one of a single call; only the work
-/// counts differ. The cost is about `blocks + 1` times one call's.
+/// pair of blocks is computed by [`linking_numbers_in`] on the union of the two. The heap
+/// memory of one call grows with the walk edges it holds, beyond what `store` takes, so the
+/// peak follows `max_edges`, not the total. Linking and intersection numbers are exact
+/// integers, so the result is the one of a single call; only the work counts differ. The
+/// cost is about `blocks + 1` times one call's: `max_edges` should rather be large, with the
+/// tables of the basis's size in `store`'s spill files.
 ///
 /// # Errors
 /// As [`linking_numbers`].
@@ -537,11 +595,12 @@ pub fn linking_numbers_blocked(
     faces: Faces,
     cycles: &[Vec<u32>],
     max_edges: usize,
+    store: &Store,
 ) -> Result<LinkingNumbers> {
     let m = cycles.len();
     let total: usize = cycles.iter().map(Vec::len).sum();
     if total <= max_edges {
-        return linking_numbers_on(positions, faces, cycles);
+        return linking_numbers_in(positions, faces, cycles, store);
     }
     let half = (max_edges / 2).max(1);
     let mut blocks: Vec<Vec<usize>> = vec![Vec::new()];
@@ -573,7 +632,7 @@ pub fn linking_numbers_blocked(
                 blocks[a].iter().chain(&blocks[b]).copied().collect()
             };
             let sub: Vec<Vec<u32>> = ids.iter().map(|&c| cycles[c].clone()).collect();
-            let r = linking_numbers_on(positions, faces, &sub)?;
+            let r = linking_numbers_in(positions, faces, &sub, store)?;
             let k = ids.len();
             for (li, &i) in ids.iter().enumerate() {
                 for (lj, &j) in ids.iter().enumerate() {
@@ -597,12 +656,13 @@ fn linking_numbers_with(
     faces: Faces,
     cycles: &[Vec<u32>],
     attempts: &[(f64, V3)],
+    store: &Store,
 ) -> Result<LinkingNumbers> {
     debug_assert!(!attempts.is_empty());
     let m = cycles.len();
-    let prep = prepare(positions, faces, cycles)?;
+    let prep = prepare(positions, faces, cycles, store)?;
     // expected[i][j] = c_j . c_i, the value of Lk(c_i, c_j+) - Lk(c_i, c_j-).
-    let expected = surface::crossing_counts(&prep.walks, &prep.crossings);
+    let expected = surface::crossing_counts(&prep.walks, |c| prep.crossings.of(c), store);
     for i in 0..m {
         for j in 0..=i {
             if expected[i * m + j] != -expected[j * m + i] {
@@ -615,7 +675,7 @@ fn linking_numbers_with(
     let mut stats = LinkingStats {
         cycles: m as u64,
         walk_edges: prep.walks.iter().map(|w| w.len() as u64).sum(),
-        pushed_points: prep.crossings.iter().map(|c| c.len() as u64).sum(),
+        pushed_points: prep.crossings.all.len() as u64,
         ..LinkingStats::default()
     };
     // Made from the first pass's sums (its subset is every cycle, in order) once its grid is

@@ -11,6 +11,17 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::geometry::{add, cross, norm, scale, sub, V3};
 use crate::mesh::Points;
+use crate::storage::{Array, Store};
+
+/// One record of the edge table of [`crossing_counts`]: ordered as the tuple
+/// `(key, walk, net)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
+struct Net {
+    key: u64,
+    walk: u32,
+    net: i32,
+}
 
 /// The undirected edge `{a, b}` as one key, smaller vertex in the high half.
 #[inline]
@@ -289,7 +300,8 @@ impl Rotation<'_> {
 /// the face `(hub, cw, rim)` (both counterclockwise), where `cw` and `ccw` are the
 /// neighbours of `rim` around `hub` ([`Rotation::sides`]). Eight bytes: a long basis crosses
 /// about two edges per walk edge, and the faces are looked up again when a point is made.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
 pub(super) struct Crossing {
     /// The walk vertex the push-off is turning around.
     pub hub: u32,
@@ -386,48 +398,58 @@ pub(super) fn pushed_point(
 /// # Complexity
 /// O(L log L) time for walks of total length `L` plus O(C log L) for `C` crossings in all,
 /// O(L + m^2) memory.
-pub(super) fn crossing_counts<W: AsRef<[u32]>>(
+pub(super) fn crossing_counts<'c, W: AsRef<[u32]>>(
     walks: &[W],
-    crossings: &[Vec<Crossing>],
+    crossings: impl Fn(usize) -> &'c [Crossing] + Sync,
+    store: &Store,
 ) -> Vec<i64> {
     let m = walks.len();
     // (edge, walk, net runs from the smaller to the larger vertex): 16 bytes a walk edge,
-    // merged in place, since this table lives beside all the crossings.
-    // Collected on one thread into an exact allocation: rayon's collect of a flat map grows
-    // a vector per thread and then copies them, three times this table at its peak.
-    let mut net: Vec<(u64, u32, i32)> =
-        Vec::with_capacity(walks.iter().map(|w| w.as_ref().len()).sum());
+    // merged in place, since this table lives beside all the crossings; a store array, so
+    // that a bounded run keeps it in a spill file rather than cutting the basis in blocks.
+    let mut net: Array<Net> = store.with_capacity(walks.iter().map(|w| w.as_ref().len()).sum());
     for (i, w) in walks.iter().enumerate() {
         let w = w.as_ref();
         let n = w.len();
         net.extend((0..n).map(|k| {
             let (x, y) = (w[k], w[(k + 1) % n]);
-            (edge_key(x, y), i as u32, if x < y { 1 } else { -1 })
+            Net {
+                key: edge_key(x, y),
+                walk: i as u32,
+                net: if x < y { 1 } else { -1 },
+            }
         }));
     }
     net.par_sort_unstable();
     let mut top = 0;
     for r in 0..net.len() {
         let x = net[r];
-        if top > 0 && (net[top - 1].0, net[top - 1].1) == (x.0, x.1) {
-            net[top - 1].2 += x.2;
+        if top > 0 && (net[top - 1].key, net[top - 1].walk) == (x.key, x.walk) {
+            net[top - 1].net += x.net;
         } else {
             net[top] = x;
             top += 1;
         }
     }
-    net.truncate(top);
-    net.retain(|r| r.2 != 0);
-    let columns: Vec<Vec<i64>> = crossings
-        .par_iter()
-        .map(|cs| {
+    let mut kept = 0;
+    for r in 0..top {
+        if net[r].net != 0 {
+            net[kept] = net[r];
+            kept += 1;
+        }
+    }
+    net.truncate(kept);
+    let net = &net[..];
+    let columns: Vec<Vec<i64>> = (0..m)
+        .into_par_iter()
+        .map(|j| {
             let mut col = vec![0i64; m];
-            for c in cs {
+            for c in crossings(j) {
                 let key = c.edge();
                 let dir = if c.hub < c.rim { 1 } else { -1 };
-                let from = net.partition_point(|r| r.0 < key);
-                for r in net[from..].iter().take_while(|r| r.0 == key) {
-                    col[r.1 as usize] += dir * i64::from(r.2);
+                let from = net.partition_point(|r| r.key < key);
+                for r in net[from..].iter().take_while(|r| r.key == key) {
+                    col[r.walk as usize] += dir * i64::from(r.net);
                 }
             }
             col
@@ -553,7 +575,7 @@ mod tests {
             .enumerate()
             .map(|(k, w)| corners.left_crossings(k, w).unwrap())
             .collect();
-        let j = crossing_counts(&walks, &crossings);
+        let j = crossing_counts(&walks, |k| &crossings[k][..], &Store::in_memory());
         assert_eq!(j, vec![0, 0, 0, 0]);
     }
 

@@ -67,6 +67,7 @@ fn pushes_through_the_solid_are_caught_and_retried() {
         Faces::Triangles(&s.faces),
         &walks,
         &wild,
+        &Store::in_memory(),
     )
     .unwrap_err();
     assert!(
@@ -80,6 +81,7 @@ fn pushes_through_the_solid_are_caught_and_retried() {
         Faces::Triangles(&s.faces),
         &walks,
         &attempts,
+        &Store::in_memory(),
     )
     .unwrap();
     assert_eq!(retried.stats.passes, 2);
@@ -105,6 +107,7 @@ fn every_direction_and_a_smaller_push_give_the_same_numbers() {
                 Faces::Triangles(&s.faces),
                 &walks,
                 &[(rel, d)],
+                &Store::in_memory(),
             )
             .unwrap();
             assert_eq!(
@@ -123,6 +126,7 @@ fn every_direction_and_a_smaller_push_give_the_same_numbers() {
             Faces::Triangles(&s.faces),
             &walks,
             &attempts,
+            &Store::in_memory(),
         )
         .unwrap();
         assert_eq!(n.lk, want.lk);
@@ -156,4 +160,38 @@ fn broken_counts_fail_the_mod_2_checks() {
     let mut bad = good;
     bad.intersection[4] += 1;
     assert!(bad.forms().is_err());
+}
+
+#[test]
+fn spilled_tables_give_the_same_numbers() {
+    // A store with no heap share: the crossings and the edge table live in spill files.
+    let t = hantun_gen::torus(&TorusParams {
+        nu: 16,
+        nv: 8,
+        ..TorusParams::default()
+    });
+    let tw = torus_walks(16, 8);
+    let want = linking_numbers(&t.positions, &t.faces, &tw).unwrap();
+    let store = Store::bounded(0, None).unwrap();
+    let got = linking_numbers_in(
+        (&t.positions).into(),
+        Faces::Triangles(&t.faces),
+        &tw,
+        &store,
+    )
+    .unwrap();
+    assert!(store.stats().spilled > 0, "nothing spilled");
+    assert_eq!(
+        (&got.lk, &got.intersection, &got.under),
+        (&want.lk, &want.intersection, &want.under)
+    );
+    let blocked = linking_numbers_blocked(
+        (&t.positions).into(),
+        Faces::Triangles(&t.faces),
+        &tw,
+        1,
+        &store,
+    )
+    .unwrap();
+    assert_eq!(blocked.lk, want.lk);
 }

@@ -53,6 +53,7 @@ pub fn classify(
         basis,
         genus,
         usize::MAX,
+        &crate::storage::Store::in_memory(),
     )
 }
 
@@ -67,6 +68,7 @@ pub fn classify_bounded(
     basis: &[Vec<u32>],
     genus: usize,
     max_edges: usize,
+    store: &crate::storage::Store,
 ) -> Result<Classified> {
     let m = basis.len();
     if m != 2 * genus {
@@ -74,7 +76,8 @@ pub fn classify_bounded(
             "{m} basis loops for genus {genus}"
         )));
     }
-    let forms = linking::linking_numbers_blocked(positions, faces, basis, max_edges)?.forms()?;
+    let forms =
+        linking::linking_numbers_blocked(positions, faces, basis, max_edges, store)?.forms()?;
     if z2::rank(&forms.intersection) != m {
         return Err(Error::Forms(
             "the lifted and dual loops are not a basis of H1 (singular intersection form)".into(),

@@ -254,6 +254,7 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
             &basis,
             cycles.len(),
             usize::MAX,
+            surface.store(),
         )?;
         lap("steps 4-5: linking + classify", f);
         let ann = hantun::tighten::Classes::new(&surface);
