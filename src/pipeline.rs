@@ -54,6 +54,120 @@ pub fn direction(options: &LoopOptions) -> Result<[f64; 3]> {
     Ok(d.map(|c| c / n))
 }
 
+/// What to do when the mesh's triangles intersect each other ([`check_self_intersections`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SelfIntersections {
+    /// Go on, with a warning for the loops file.
+    #[default]
+    Warn,
+    /// Refuse the mesh with an input error.
+    Error,
+    /// Do not look.
+    Ignore,
+}
+
+/// What [`find_self_intersections`] found: enough to warn, and to blame the input when the
+/// linking forms fail later ([`blame_self_intersections`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SelfIntersectionFound {
+    /// The number of intersecting pairs of triangles.
+    pub pairs: u64,
+    /// The first pair (`first[0] < first[1]`).
+    pub first: [u64; 2],
+    /// What the pair's indices count: `face` (a pure triangle mesh) or `triangle`.
+    pub what: &'static str,
+    /// The warning for the loops file, naming `path`, the first pair and the count.
+    pub warning: String,
+}
+
+/// The self-intersection check of `hantun loops`, before anything is computed:
+/// `Ok(Some(found))` when the mesh intersects itself and the policy is `Warn`.
+///
+/// # Errors
+/// Under [`SelfIntersections::Error`], an input error naming the first pair.
+pub fn find_self_intersections(
+    path: &Path,
+    mesh: &CompactMesh,
+    policy: SelfIntersections,
+) -> Result<Option<SelfIntersectionFound>> {
+    if policy == SelfIntersections::Ignore {
+        return Ok(None);
+    }
+    let x = topology::intersect::self_intersections_of(
+        mesh.positions.points(),
+        &mesh.triangles,
+        mesh.positions.store(),
+    );
+    let (Some([a, b]), Some(shared)) = (x.first_pair, x.first_pair_shared_vertices) else {
+        return Ok(None);
+    };
+    let what = if mesh.polygons != mesh.triangles.len() as u64 {
+        "triangle"
+    } else {
+        "face"
+    };
+    let reason = format!(
+        "intersects {what} {b} ({}): the surface is not embedded, so its handle and tunnel loops are not defined ({} intersecting pairs of triangles in all)",
+        topology::intersect::describe_shared(shared),
+        x.pairs
+    );
+    if policy == SelfIntersections::Error {
+        return Err(Error::input(
+            path,
+            crate::error::Element::at(what, a as u64),
+            crate::error::Position::Unknown,
+            format!("{reason}; --self-intersections warn goes on anyway"),
+        ));
+    }
+    Ok(Some(SelfIntersectionFound {
+        pairs: x.pairs,
+        first: [a as u64, b as u64],
+        what,
+        warning: format!("{}: {what} {a} {reason}", path.display()),
+    }))
+}
+
+/// [`find_self_intersections`] with only the warning: `Ok(Some(warning))` when the mesh
+/// intersects itself and the policy is `Warn` (the warning names `path`, the first pair of
+/// faces and the number of pairs).
+///
+/// # Errors
+/// Under [`SelfIntersections::Error`], an input error naming the first pair.
+pub fn check_self_intersections(
+    path: &Path,
+    mesh: &CompactMesh,
+    policy: SelfIntersections,
+) -> Result<Option<String>> {
+    Ok(find_self_intersections(path, mesh, policy)?.map(|f| f.warning))
+}
+
+/// The input's fault, not ours, when the linking forms fail ([`Error::Forms`]) on a mesh that
+/// intersects itself: [`Error::SelfIntersecting`] (bad input). Unchecked (`Ignore`), the
+/// message says how to check; every other error is returned as it is.
+pub fn blame_self_intersections(
+    e: Error,
+    path: &Path,
+    found: Option<&SelfIntersectionFound>,
+    policy: SelfIntersections,
+) -> Error {
+    match (e, found) {
+        (Error::Forms(detail), Some(x)) => Error::SelfIntersecting {
+            path: path.to_path_buf(),
+            pairs: x.pairs,
+            first: x.first,
+            what: x.what,
+            detail,
+        },
+        (Error::Forms(detail), None) if policy == SelfIntersections::Ignore => {
+            Error::Forms(format!(
+                "{detail} (the mesh was not checked for self-intersections, which cause this: `hantun info {}` checks it)",
+                path.display()
+            ))
+        }
+        (e, _) => e,
+    }
+}
+
 /// The loops of one component, in local ids, with its report.
 struct ComponentLoops {
     report: ComponentReport,

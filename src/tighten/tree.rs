@@ -40,70 +40,28 @@ struct Node {
     _pad: u32,
 }
 
-/// A monotone priority queue on non-negative distances (a radix heap: Dijkstra never
-/// queues a distance below the last one taken, and the bit patterns of non-negative floats
-/// order as the floats do). Items of equal distance come out in a fixed order, so a tree
-/// is a function of its root alone.
+/// The priority queue of Dijkstra: distances as their bit patterns (non-negative floats
+/// order as their bits do), ties by vertex id, so a tree is a function of its root alone.
+/// A binary heap: the front of a ball is small and stays in cache, and on rolling_stage it
+/// beat a radix heap by a fifth (a radix heap moves an item once per bucket it falls
+/// through, and float keys spread over the 52 mantissa bits).
 #[derive(Default)]
-struct RadixHeap {
-    buckets: Vec<Vec<(u64, u32)>>,
-    /// Bit `i` set when bucket `i` is not empty.
-    full: u128,
-    last: u64,
-}
+struct Heap(std::collections::BinaryHeap<std::cmp::Reverse<(u64, u32)>>);
 
-impl RadixHeap {
+impl Heap {
     fn clear(&mut self) {
-        if self.buckets.is_empty() {
-            self.buckets = (0..65).map(|_| Vec::new()).collect();
-        }
-        while self.full != 0 {
-            let i = self.full.trailing_zeros() as usize;
-            self.buckets[i].clear();
-            self.full &= self.full - 1;
-        }
-        self.last = 0;
-    }
-
-    #[inline]
-    fn bucket(last: u64, key: u64) -> usize {
-        (64 - (key ^ last).leading_zeros()) as usize
+        self.0.clear();
     }
 
     #[inline]
     fn push(&mut self, dist: f64, v: u32) {
-        let key = dist.to_bits();
-        debug_assert!(key >= self.last);
-        let b = Self::bucket(self.last, key);
-        self.buckets[b].push((key, v));
-        self.full |= 1 << b;
+        debug_assert!(dist >= 0.0);
+        self.0.push(std::cmp::Reverse((dist.to_bits(), v)));
     }
 
     #[inline]
     fn pop(&mut self) -> Option<(f64, u32)> {
-        if self.full & 1 == 0 {
-            if self.full == 0 {
-                return None;
-            }
-            let i = self.full.trailing_zeros() as usize;
-            let mut items = std::mem::take(&mut self.buckets[i]);
-            self.full &= !(1 << i);
-            let last = items.iter().map(|x| x.0).min().expect("a non-empty bucket");
-            self.last = last;
-            for &(k, v) in &items {
-                let b = Self::bucket(last, k);
-                self.buckets[b].push((k, v));
-                self.full |= 1 << b;
-            }
-            // Keep the bucket's allocation for later.
-            items.clear();
-            self.buckets[i] = items;
-        }
-        let b0 = &mut self.buckets[0];
-        let (k, v) = b0.pop()?;
-        if b0.is_empty() {
-            self.full &= !1;
-        }
+        let std::cmp::Reverse((k, v)) = self.0.pop()?;
         Some((f64::from_bits(k), v))
     }
 }
@@ -155,8 +113,10 @@ pub(super) struct Tree {
     nodes: Array<Node>,
     root: u32,
     class: Array<u64>,
-    heap: RadixHeap,
+    heap: Heap,
     scratch: Vec<u64>,
+    /// The band of a confined growth as a bit set by vertex (allocated at the first).
+    mask: Vec<u64>,
     /// Vertices settled by the last growth.
     pub settled: usize,
 }
@@ -169,8 +129,9 @@ impl Tree {
             nodes: store.with_capacity(0),
             root: UNSEEN,
             class: store.with_capacity(0),
-            heap: RadixHeap::default(),
+            heap: Heap::default(),
             scratch: Vec::new(),
+            mask: Vec::new(),
             settled: 0,
         }
     }
@@ -195,31 +156,11 @@ impl Tree {
     }
 
     /// Grows the tree from `root` up to `radius`, with the class of every tree path when
-    /// `coords` is given; with `until = Some([u, v])`, only until both are settled.
-    pub(super) fn grow(
-        &mut self,
-        s: &Surface,
-        ann: &Classes,
-        coords: Option<&Coords>,
-        root: u32,
-        radius: f64,
-        until: Option<[u32; 2]>,
-    ) {
-        self.grow_emitting(
-            s,
-            ann,
-            coords.map(|c| (c, &[][..])),
-            root,
-            radius,
-            until,
-            &mut |_| {},
-        )
-    }
-
-    /// [`Tree::grow`] that also calls `emit` with every canonical loop whose class lies in
-    /// one family and whose (reduced) length is below that family's limit (`limits`, with
-    /// the coordinates): each non-tree edge is looked at once, when its second end is
-    /// settled, in the pass that relaxes it.
+    /// `coords` is given; with `until = Some([u, v])`, only until both are settled; within
+    /// `band` (its vertices) when one is given. Calls `emit` with every canonical
+    /// loop whose class lies in one family and whose (reduced) length is below that
+    /// family's limit (`limits`, with the coordinates): each non-tree edge is looked at
+    /// once, when its second end is settled, in the pass that relaxes it.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn grow_emitting(
         &mut self,
@@ -229,15 +170,33 @@ impl Tree {
         root: u32,
         radius: f64,
         until: Option<[u32; 2]>,
+        band: Option<&[u32]>,
         emit: &mut dyn FnMut(Found<'_>),
     ) {
+        let mut mask = std::mem::take(&mut self.mask);
+        if let Some(b) = band {
+            mask.resize(s.vertex_count().div_ceil(64), 0);
+            for &v in b {
+                mask[v as usize / 64] |= 1 << (v % 64);
+            }
+        }
+        let confined = band.is_some();
+        let band = band.map(|_| &mask[..]);
         // One instance per precision: the position read is then a plain load.
         match s.positions.points() {
-            Points::Single(p) => self.grow_in(s, ann, coords, root, radius, until, emit, |i| {
-                p[i].map(f64::from)
-            }),
-            Points::Double(p) => self.grow_in(s, ann, coords, root, radius, until, emit, |i| p[i]),
+            Points::Single(p) => {
+                self.grow_in(s, ann, coords, root, radius, until, band, emit, |i| {
+                    p[i].map(f64::from)
+                })
+            }
+            Points::Double(p) => {
+                self.grow_in(s, ann, coords, root, radius, until, band, emit, |i| p[i])
+            }
         }
+        if confined {
+            mask.fill(0);
+        }
+        self.mask = mask;
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -250,6 +209,7 @@ impl Tree {
         root: u32,
         radius: f64,
         until: Option<[u32; 2]>,
+        band: Option<&[u64]>,
         emit: &mut dyn FnMut(Found<'_>),
         position: impl Fn(usize) -> [f64; 3],
     ) {
@@ -396,6 +356,11 @@ impl Tree {
                     }
                     continue;
                 }
+                if let Some(b) = band {
+                    if b[yi / 64] >> (yi % 64) & 1 == 0 {
+                        continue;
+                    }
+                }
                 let mut nd = d + distance(px, position(yi));
                 if sealed {
                     nd += seal_penalty(s, xi, yi);
@@ -426,6 +391,67 @@ impl Tree {
         self.scratch = xw;
     }
 
+    /// The vertices within `width` (along edges) of the vertices of `l`, in id order: a
+    /// corridor to which the trees that refine loop `l` are confined. A multi-source
+    /// Dijkstra in this tree's scratch, which it leaves empty.
+    pub(super) fn band(&mut self, s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u32> {
+        self.reset(&s.link);
+        let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
+        let node = |dist: f64| Node {
+            dist,
+            parent: UNSEEN,
+            edge: 0,
+            cls: 0,
+            depth: UNSEEN,
+            jump: 0,
+            _pad: 0,
+        };
+        // Every vertex reached, to reset `at` (the nodes do not name their vertices here).
+        let mut reached = Vec::new();
+        for w in l {
+            for &v in w {
+                if self.at[v as usize] == UNSEEN {
+                    self.at[v as usize] = self.nodes.len() as u32;
+                    self.nodes.push(node(0.0));
+                    reached.push(v);
+                    self.heap.push(0.0, v);
+                }
+            }
+        }
+        let mut out = Vec::new();
+        while let Some((d, x)) = self.heap.pop() {
+            let tx = self.at[x as usize] as usize;
+            if self.nodes[tx].depth != UNSEEN || d > self.nodes[tx].dist {
+                continue;
+            }
+            self.nodes[tx].depth = 0;
+            out.push(x);
+            for h in starts[x as usize]..starts[x as usize + 1] {
+                let y = link[h as usize];
+                let nd = d + edge_weight(s, x, y);
+                if nd > width {
+                    continue;
+                }
+                let ty = self.at[y as usize];
+                if ty == UNSEEN {
+                    self.at[y as usize] = self.nodes.len() as u32;
+                    self.nodes.push(node(nd));
+                    reached.push(y);
+                    self.heap.push(nd, y);
+                } else if nd < self.nodes[ty as usize].dist {
+                    self.nodes[ty as usize].dist = nd;
+                    self.heap.push(nd, y);
+                }
+            }
+        }
+        for v in reached {
+            self.at[v as usize] = UNSEEN;
+        }
+        self.nodes.clear();
+        out.sort_unstable();
+        out
+    }
+
     /// The tree path from `x` up to the root, `x` first.
     fn path_to_root(&self, mut x: u32) -> Vec<u32> {
         let mut p = vec![x];
@@ -450,8 +476,10 @@ impl Tree {
         root: u32,
         u: u32,
         v: u32,
+        band: Option<&[u32]>,
     ) -> Vec<u32> {
-        self.grow(s, ann, None, root, f64::INFINITY, Some([u, v]));
+        let until = Some([u, v]);
+        self.grow_emitting(s, ann, None, root, f64::INFINITY, until, band, &mut |_| {});
         let mut a = self.path_to_root(u);
         let mut b = self.path_to_root(v);
         // Drop the shared part above the common ancestor (keep the ancestor once).
@@ -490,6 +518,34 @@ fn ancestor(nodes: &[Node], at: &[u32], mut a: usize, mut b: usize) -> usize {
     a
 }
 
+/// Whether some vertex within `delta` (along edges) of `p` satisfies `hit`.
+pub(super) fn any_within(s: &Surface, p: u32, delta: f64, hit: impl Fn(u32) -> bool) -> bool {
+    let mut near: std::collections::HashMap<u32, f64> = std::collections::HashMap::new();
+    let mut heap = Heap::default();
+    heap.clear();
+    near.insert(p, 0.0);
+    heap.push(0.0, p);
+    let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
+    while let Some((d, x)) = heap.pop() {
+        if d > near[&x] {
+            continue;
+        }
+        if hit(x) {
+            return true;
+        }
+        let xi = x as usize;
+        for h in starts[xi]..starts[xi + 1] {
+            let y = link[h as usize];
+            let nd = d + edge_weight(s, x, y);
+            if nd <= delta && near.get(&y).map_or(true, |&e| nd < e) {
+                near.insert(y, nd);
+                heap.push(nd, y);
+            }
+        }
+    }
+    false
+}
+
 /// A net of roots: every vertex within `delta` (along edges) of a root. Vertices are taken
 /// in id order (the sweep order, so roots come in height bands) and one becomes a root when
 /// no root so far is within `delta`; a multi-source Dijkstra from the roots so far, pruned
@@ -497,7 +553,7 @@ fn ancestor(nodes: &[Node], at: &[u32], mut a: usize, mut b: usize) -> usize {
 pub(super) fn net(s: &Surface, delta: f64) -> Vec<u32> {
     let n = s.vertex_count();
     let mut near: Array<f64> = s.store().filled(n, f64::INFINITY);
-    let mut heap = RadixHeap::default();
+    let mut heap = Heap::default();
     let mut roots = Vec::new();
     let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
     for v in 0..n {

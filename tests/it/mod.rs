@@ -18,3 +18,4 @@ mod shuffle;
 mod tighten;
 mod util;
 mod verify;
+mod views;
