@@ -144,9 +144,55 @@ pub enum Error {
     /// bug.
     #[error("cannot verify: {0}")]
     Unverifiable(String),
+    /// A spill file could not be made or given its space in the work directory: as a rule
+    /// its file system is full. An environment failure, not bad input.
+    #[error(
+        "the work directory {} cannot hold a spill file of {}: {reason} ({} free there); free space there, give another --work-dir, or a larger --memory-budget",
+        path.display(), human_bytes(*needed), free.map_or("unknown bytes".to_string(), human_bytes)
+    )]
+    WorkDir {
+        /// The work directory.
+        path: PathBuf,
+        /// The bytes the file needed.
+        needed: u64,
+        /// The bytes free on the directory's file system then, when known.
+        free: Option<u64>,
+        /// The operating system's reason.
+        reason: String,
+    },
     /// A broken internal invariant: a bug in this library, never the user's fault.
     #[error("internal error (please report): {0}")]
     Internal(String),
+    /// The linking and intersection forms of Steps 4 and 5 failed one of their checks (an
+    /// identity between the forms, a singular intersection form, a kernel of the wrong
+    /// dimension). On an embedded surface that is a bug like [`Error::Internal`]; on a surface
+    /// that intersects itself it is expected, since the push-offs cross the surface, and the
+    /// command line then reports [`Error::SelfIntersecting`] instead.
+    #[error("internal error (please report): {0}")]
+    Forms(String),
+    /// The input intersects itself and the linking forms failed their checks on it
+    /// ([`Error::Forms`]): handle and tunnel loops are defined only for an embedded surface.
+    #[error(
+        "{}: the surface intersects itself ({pairs} intersecting pairs of triangles; the first: {what}s {} and {}), so the linking forms that tell handles from tunnels fail their checks ({detail}); handle and tunnel loops are defined only for an embedded surface, and `hantun info {}` lists the intersections",
+        path.display(), first[0], first[1], path.display()
+    )]
+    SelfIntersecting {
+        /// The mesh as the user named it.
+        path: PathBuf,
+        /// The number of intersecting pairs of triangles.
+        pairs: u64,
+        /// The first intersecting pair (`first[0] < first[1]`).
+        first: [u64; 2],
+        /// What the pair's indices count: `face` (a pure triangle mesh) or `triangle`.
+        what: &'static str,
+        /// The check that failed.
+        detail: String,
+    },
+}
+
+/// `12345678 bytes (11.8 MiB)`.
+fn human_bytes(b: u64) -> String {
+    format!("{b} bytes ({:.1} MiB)", b as f64 / (1u64 << 20) as f64)
 }
 
 impl Error {
@@ -170,7 +216,11 @@ impl Error {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            Error::Input(_) | Error::Open { .. } | Error::Loops { .. } | Error::Options(_)
+            Error::Input(_)
+                | Error::Open { .. }
+                | Error::Loops { .. }
+                | Error::Options(_)
+                | Error::SelfIntersecting { .. }
         )
     }
 }

@@ -66,17 +66,30 @@ pub enum SelfIntersections {
     Ignore,
 }
 
+/// What [`find_self_intersections`] found: enough to warn, and to blame the input when the
+/// linking forms fail later ([`blame_self_intersections`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SelfIntersectionFound {
+    /// The number of intersecting pairs of triangles.
+    pub pairs: u64,
+    /// The first pair (`first[0] < first[1]`).
+    pub first: [u64; 2],
+    /// What the pair's indices count: `face` (a pure triangle mesh) or `triangle`.
+    pub what: &'static str,
+    /// The warning for the loops file, naming `path`, the first pair and the count.
+    pub warning: String,
+}
+
 /// The self-intersection check of `hantun loops`, before anything is computed:
-/// `Ok(Some(warning))` when the mesh intersects itself and the policy is `Warn` (the
-/// warning names `path`, the first pair of faces and the number of pairs).
+/// `Ok(Some(found))` when the mesh intersects itself and the policy is `Warn`.
 ///
 /// # Errors
 /// Under [`SelfIntersections::Error`], an input error naming the first pair.
-pub fn check_self_intersections(
+pub fn find_self_intersections(
     path: &Path,
     mesh: &CompactMesh,
     policy: SelfIntersections,
-) -> Result<Option<String>> {
+) -> Result<Option<SelfIntersectionFound>> {
     if policy == SelfIntersections::Ignore {
         return Ok(None);
     }
@@ -106,7 +119,53 @@ pub fn check_self_intersections(
             format!("{reason}; --self-intersections warn goes on anyway"),
         ));
     }
-    Ok(Some(format!("{}: {what} {a} {reason}", path.display())))
+    Ok(Some(SelfIntersectionFound {
+        pairs: x.pairs,
+        first: [a as u64, b as u64],
+        what,
+        warning: format!("{}: {what} {a} {reason}", path.display()),
+    }))
+}
+
+/// [`find_self_intersections`] with only the warning: `Ok(Some(warning))` when the mesh
+/// intersects itself and the policy is `Warn` (the warning names `path`, the first pair of
+/// faces and the number of pairs).
+///
+/// # Errors
+/// Under [`SelfIntersections::Error`], an input error naming the first pair.
+pub fn check_self_intersections(
+    path: &Path,
+    mesh: &CompactMesh,
+    policy: SelfIntersections,
+) -> Result<Option<String>> {
+    Ok(find_self_intersections(path, mesh, policy)?.map(|f| f.warning))
+}
+
+/// The input's fault, not ours, when the linking forms fail ([`Error::Forms`]) on a mesh that
+/// intersects itself: [`Error::SelfIntersecting`] (bad input). Unchecked (`Ignore`), the
+/// message says how to check; every other error is returned as it is.
+pub fn blame_self_intersections(
+    e: Error,
+    path: &Path,
+    found: Option<&SelfIntersectionFound>,
+    policy: SelfIntersections,
+) -> Error {
+    match (e, found) {
+        (Error::Forms(detail), Some(x)) => Error::SelfIntersecting {
+            path: path.to_path_buf(),
+            pairs: x.pairs,
+            first: x.first,
+            what: x.what,
+            detail,
+        },
+        (Error::Forms(detail), None) if policy == SelfIntersections::Ignore => {
+            Error::Forms(format!(
+                "{detail} (the mesh was not checked for self-intersections, which cause this: `hantun info {}` checks it)",
+                path.display()
+            ))
+        }
+        (e, _) => e,
+    }
 }
 
 /// The loops of one component, in local ids, with its report.
@@ -125,7 +184,8 @@ struct ComponentLoops {
 /// # Errors
 /// An input error naming the first offending element when a component is not a closed
 /// orientable 2-manifold; [`Error::Internal`] when an invariant of the method fails (the
-/// Reeb graph's cycle count, the basis, the linking identities).
+/// Reeb graph's cycle count, the basis); [`Error::Forms`] when the linking forms fail their
+/// checks (a bug on an embedded surface, expected on one that intersects itself).
 ///
 /// # Example
 /// ```
@@ -458,6 +518,7 @@ fn component_loops(
             surface,
         });
     }
+    surface.store().check()?;
     observer.begin(Phase::Lift, faces);
     let cycles = loops::cycle_basis(&graph, rank);
     let initial = loops::lift(&surface, &graph, order, rank, &cycles);
@@ -465,13 +526,17 @@ fn component_loops(
     // size is kept beyond the surface.
     drop((identity, cycles, graph));
     observer.advance(faces);
+    surface.store().check()?;
     observer.begin(Phase::Link, 2 * genus as u64);
     let saddles = initial.saddles;
     let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
-    // Linking memory: about 40 bytes per walk edge and 8 MiB for the grid at the peak
-    // (measured; 100 leaves room), kept within the store's working memory.
+    // Linking memory beside the store's tables (crossings, edge table; spilled in a bounded
+    // run): the basis and the blocks' copies of it, about 8 bytes a walk edge, and 8 MiB for
+    // the grid at the peak, within the store's working memory (measured on the 1M lattice:
+    // the link phase's peak anonymous memory is the same in one call as in blocks). Past
+    // that the basis is cut in blocks, whose cost grows with their number (issue 20).
     let max_edges = surface.store().working_memory().map_or(usize::MAX, |b| {
-        (b.saturating_sub(8 << 20) / 100).max(1 << 12) as usize
+        (b.saturating_sub(8 << 20) / 8).max(1 << 12) as usize
     });
     let classified = classify::classify_bounded(
         surface.positions.points(),
@@ -482,6 +547,7 @@ fn component_loops(
         &basis,
         genus as usize,
         max_edges,
+        surface.store(),
     )?;
     drop(basis);
     let mut handles: Vec<Vec<Vec<u32>>> = classified.handles.into_iter().map(|c| c.walks).collect();
@@ -489,9 +555,11 @@ fn component_loops(
     if let Some(options) = tighten_options {
         // Step 6. Round 1 grows trees at the saddles p_i and at each loop's lowest point.
         observer.advance(2 * genus as u64);
+        surface.store().check()?;
         observer.begin(Phase::Annotate, faces);
         let ann = tighten::Classes::new(&surface);
         observer.advance(faces);
+        surface.store().check()?;
         observer.begin(Phase::Tighten, 0);
         // The lowest point: the smallest sweep position, the local id itself.
         let lowest = |l: &Vec<Vec<u32>>| l.iter().flatten().copied().min();
