@@ -29,7 +29,9 @@ from .errors import (
     LoopsError,
     OpenError,
     OptionsError,
+    SelfIntersectingError,
     UnverifiableError,
+    WorkDirError,
     WriteError,
 )
 
@@ -355,4 +357,6 @@ __all__ = [
     "LoopsError",
     "UnverifiableError",
     "InternalError",
+    "SelfIntersectingError",
+    "WorkDirError",
 ]

@@ -12,6 +12,9 @@ Every message is the one the command line prints after ``hantun: error:``.
 ``Loops``                  ``LoopsError``         ``ValueError``
 ``Unverifiable``           ``UnverifiableError``  (only ``HantunError``)
 ``Internal``               ``InternalError``      ``RuntimeError``
+``Forms``                  ``InternalError``      ``RuntimeError``
+``SelfIntersecting``       ``SelfIntersectingError``  ``InputError``, ``ValueError``
+``WorkDir``                ``WorkDirError``       ``WriteError``, ``OSError``
 =========================  =====================  ==================================
 
 Each is a ``HantunError``. A kind of ``hantun::Error`` that this table does not name yet
@@ -54,6 +57,16 @@ class InternalError(HantunError, RuntimeError):
     """A broken internal invariant: a bug in hantun (please report)."""
 
 
+class SelfIntersectingError(InputError):
+    """The surface intersects itself, so the linking forms fail their checks: handle and
+    tunnel loops are defined only for an embedded surface (``hantun.info`` lists the
+    intersecting pairs)."""
+
+
+class WorkDirError(WriteError):
+    """The work directory cannot hold a spill file (as a rule, its file system is full)."""
+
+
 __all__ = [
     "HantunError",
     "InputError",
@@ -63,4 +76,6 @@ __all__ = [
     "LoopsError",
     "UnverifiableError",
     "InternalError",
+    "SelfIntersectingError",
+    "WorkDirError",
 ]

@@ -29,6 +29,9 @@ fn raise(py: Python<'_>, e: Error) -> PyErr {
         Error::Loops { .. } => "LoopsError",
         Error::Unverifiable(_) => "UnverifiableError",
         Error::Internal(_) => "InternalError",
+        Error::Forms(_) => "InternalError",
+        Error::SelfIntersecting { .. } => "SelfIntersectingError",
+        Error::WorkDir { .. } => "WorkDirError",
         // A kind newer than this mapping: bad input stays a ValueError, as the command
         // line's exit 2 says it is.
         e if e.is_bad_input() => "InputError",
@@ -249,8 +252,12 @@ fn compute(
     } else {
         0
     };
-    let intersecting = pipeline::check_self_intersections(path, &mesh, options.self_intersections)?;
-    let mut result = pipeline::find_loops_owned(mesh, path, &options.loop_options, &Silent)?;
+    let policy = options.self_intersections;
+    let intersecting = pipeline::find_self_intersections(path, &mesh, policy)?;
+    // The failure of the linking forms on a self-intersecting mesh is the input's, as in
+    // the command line.
+    let mut result = pipeline::find_loops_owned(mesh, path, &options.loop_options, &Silent)
+        .map_err(|e| pipeline::blame_self_intersections(e, path, intersecting.as_ref(), policy))?;
     if welded > 0 {
         result.warnings.insert(
             0,
@@ -260,8 +267,8 @@ fn compute(
     for (i, note) in notes.into_iter().enumerate() {
         result.warnings.insert(i, note);
     }
-    if let Some(w) = intersecting {
-        result.warnings.insert(0, w);
+    if let Some(x) = intersecting {
+        result.warnings.insert(0, x.warning);
     }
     if store.stats().fallbacks > 0 {
         result.warnings.push(format!(

@@ -232,3 +232,10 @@ def test_any_object_with_vertices_and_faces_or_triangles_is_a_mesh(meshes):
     assert hantun.loops(Faces()).to_json() == expected
     assert hantun.loops(Triangles()).to_json() == expected
     assert len(hantun.loops(Triangles()).handles) == 2
+
+
+def test_new_error_kinds_have_their_own_exceptions():
+    assert issubclass(hantun.SelfIntersectingError, hantun.InputError)
+    assert issubclass(hantun.SelfIntersectingError, ValueError)
+    assert issubclass(hantun.WorkDirError, hantun.WriteError)
+    assert issubclass(hantun.WorkDirError, OSError)
