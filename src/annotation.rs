@@ -124,136 +124,23 @@ impl Annotation {
             3 * nf / 2 < NONE as usize,
             "annotation: too many edges for u32 ids"
         );
-        // Half-edges keyed by their vertex pair: a sort groups the two sides of each edge.
-        let mut half: Array<[u64; 2]> = store.zeroed(3 * nf);
-        half.par_chunks_mut(3)
-            .zip(triangles.par_iter())
-            .enumerate()
-            .for_each(|(f, (out, t))| {
-                assert!(
-                    t.iter().all(|&v| (v as usize) < nv),
-                    "annotation: triangle {f} {t:?} has a vertex out of range"
-                );
-                assert!(
-                    t[0] != t[1] && t[1] != t[2] && t[0] != t[2],
-                    "annotation: triangle {f} {t:?} is degenerate"
-                );
-                for k in 0..3 {
-                    let (a, b) = (t[k], t[(k + 1) % 3]);
-                    let (lo, hi) = (a.min(b), a.max(b));
-                    out[k] = [((lo as u64) << 32) | hi as u64, (f * 3 + k) as u64];
-                }
-            });
-        half.par_sort_unstable();
-        let ne = half.len() / 2;
-        let mut edges: Array<[u32; 2]> = store.with_capacity(ne);
-        let mut edge_faces: Array<[u32; 2]> = store.with_capacity(ne);
-        let mut face_edges: Array<[u32; 3]> = store.filled(nf, [NONE; 3]);
-        let mut i = 0;
-        while i < half.len() {
-            let key = half[i][0];
-            let mut j = i + 1;
-            while j < half.len() && half[j][0] == key {
-                j += 1;
-            }
-            let (lo, hi) = ((key >> 32) as u32, key as u32);
-            assert!(
-                j - i == 2,
-                "annotation: edge ({lo}, {hi}) lies on {} triangles, not 2",
-                j - i
-            );
-            let e = edges.len() as u32;
-            edges.push([lo, hi]);
-            let (f0, f1) = ((half[i][1] / 3) as u32, (half[i + 1][1] / 3) as u32);
-            edge_faces.push([f0, f1]);
-            face_edges[f0 as usize][(half[i][1] % 3) as usize] = e;
-            face_edges[f1 as usize][(half[i + 1][1] % 3) as usize] = e;
-            i = j;
-        }
-        drop(half);
-
-        // Adjacency: edges come sorted by (lo, hi), so every list is filled in increasing
-        // order of neighbour (first the smaller neighbours, as `hi`, then the larger).
-        let mut adj_start: Array<u32> = store.zeroed(nv + 1);
-        for &[a, b] in edges.iter() {
-            adj_start[a as usize + 1] += 1;
-            adj_start[b as usize + 1] += 1;
-        }
-        for v in 0..nv {
-            adj_start[v + 1] += adj_start[v];
-        }
-        let mut fill: Array<u32> = store.from_fn(nv, |v| adj_start[v]);
-        let mut adj: Array<[u32; 2]> = store.zeroed(2 * ne);
-        for (e, &[a, b]) in edges.iter().enumerate() {
-            adj[fill[a as usize] as usize] = [b, e as u32];
-            fill[a as usize] += 1;
-            adj[fill[b as usize] as usize] = [a, e as u32];
-            fill[b as usize] += 1;
-        }
-        drop(fill);
-
-        // T: breadth-first spanning forest of the vertex graph.
-        let mut parent: Array<u32> = store.filled(nv, NONE);
-        let mut depth: Array<u32> = store.zeroed(nv);
-        let mut seen: Array<u8> = store.zeroed(nv);
-        let mut in_tree: Array<u8> = store.zeroed(ne);
-        let mut queue: Array<u32> = store.with_capacity(nv);
-        for root in 0..nv {
-            if seen[root] != 0 || adj_start[root] == adj_start[root + 1] {
-                continue;
-            }
-            seen[root] = 1;
-            queue.clear();
-            queue.push(root as u32);
-            let mut head = 0;
-            while head < queue.len() {
-                let v = queue[head] as usize;
-                head += 1;
-                for &[w, e] in &adj[adj_start[v] as usize..adj_start[v + 1] as usize] {
-                    if seen[w as usize] == 0 {
-                        seen[w as usize] = 1;
-                        parent[w as usize] = v as u32;
-                        depth[w as usize] = depth[v] + 1;
-                        in_tree[e as usize] = 1;
-                        queue.push(w);
-                    }
-                }
-            }
-        }
-        drop(seen);
-
-        // C: breadth-first spanning forest of the dual graph, avoiding T.
-        let mut face_seen: Array<u8> = store.zeroed(nf);
-        let mut up_edge: Array<u32> = store.filled(nf, NONE); // edge to the parent face in C
-        let mut in_cotree: Array<u8> = store.zeroed(ne);
-        let mut order: Array<u32> = store.with_capacity(nf);
-        for root in 0..nf {
-            if face_seen[root] != 0 {
-                continue;
-            }
-            face_seen[root] = 1;
-            let start = order.len();
-            order.push(root as u32);
-            let mut head = start;
-            while head < order.len() {
-                let f = order[head] as usize;
-                head += 1;
-                for &e in &face_edges[f] {
-                    if in_tree[e as usize] != 0 {
-                        continue;
-                    }
-                    let [a, b] = edge_faces[e as usize];
-                    let g = if a as usize == f { b } else { a };
-                    if face_seen[g as usize] == 0 {
-                        face_seen[g as usize] = 1;
-                        up_edge[g as usize] = e;
-                        in_cotree[e as usize] = 1;
-                        order.push(g);
-                    }
-                }
-            }
-        }
-        drop(face_seen);
+        let EdgeTable {
+            edges,
+            edge_faces,
+            face_edges,
+        } = EdgeTable::new_in(store, nv, triangles);
+        let ne = edges.len();
+        let (adj_start, adj) = adjacency(store, nv, &edges);
+        let VertexTree {
+            parent,
+            depth,
+            in_tree,
+        } = VertexTree::new_in(store, &adj_start, &adj, ne);
+        let DualTree {
+            order,
+            up_edge,
+            in_cotree,
+        } = DualTree::new_in(store, &face_edges, &edge_faces, &in_tree);
 
         let leftover: Vec<u32> = (0..ne as u32)
             .filter(|&e| in_tree[e as usize] == 0 && in_cotree[e as usize] == 0)
@@ -265,67 +152,13 @@ impl Annotation {
         let genus = leftover.len() / 2;
         let words = leftover.len().div_ceil(64);
 
-        // Rows of the table for the edges not in T.
-        let mut slot: Array<u32> = store.filled(ne, NONE);
-        let mut rows = 0u32;
-        for e in 0..ne {
-            if in_tree[e] == 0 {
-                slot[e] = rows;
-                rows += 1;
-            }
-        }
+        let (mut slot, table) = unit_rows(store, &in_tree, &leftover, words);
         drop(in_tree);
         drop(in_cotree);
-        let mut table: Array<u64> = store.zeroed(rows as usize * words);
-        for (k, &e) in leftover.iter().enumerate() {
-            table[slot[e as usize] as usize * words + k / 64] |= 1 << (k % 64);
-        }
-        // Peel C from its leaves: a face comes after its parent in `order`.
-        for &f in order.iter().rev() {
-            let up = up_edge[f as usize];
-            if up == NONE {
-                continue;
-            }
-            let target = slot[up as usize] as usize * words;
-            let others: Vec<u32> = face_edges[f as usize]
-                .iter()
-                .copied()
-                .filter(|&e| e != up && slot[e as usize] != NONE)
-                .map(|e| slot[e as usize])
-                .collect();
-            for w in 0..words {
-                let mut x = 0;
-                for &r in &others {
-                    x ^= table[r as usize * words + w];
-                }
-                table[target + w] = x;
-            }
-        }
+        let table = peel_cotree(table, &slot, words, &face_edges, &order, &up_edge);
         drop(order);
         drop(up_edge);
-        // Only the edges that a dual cycle crosses have a non-zero annotation (a few per cent
-        // of them on fine meshes): keep rows for those alone.
-        let mut nonzero = 0u32;
-        for e in 0..ne {
-            let r = slot[e];
-            if r == NONE {
-                continue;
-            }
-            let row = r as usize * words..(r as usize + 1) * words;
-            if table[row.clone()].iter().all(|&x| x == 0) {
-                slot[e] = NONE;
-            } else {
-                let to = nonzero as usize * words;
-                table.copy_within(row, to);
-                slot[e] = nonzero;
-                nonzero += 1;
-            }
-        }
-        let table = {
-            let mut t = store.with_capacity(nonzero as usize * words);
-            t.extend_from_slice(&table[..nonzero as usize * words]);
-            t
-        };
+        let table = keep_nonzero_rows(store, table, &mut slot, words);
 
         let ann = Annotation {
             genus,
@@ -500,6 +333,302 @@ impl Annotation {
     pub(crate) fn edge_faces(&self, e: usize) -> [u32; 2] {
         self.edge_faces[e]
     }
+}
+
+/// The edges of a closed surface and their incidences, the ground every later step of the
+/// construction (both trees, the peeling, the queries) walks on.
+struct EdgeTable {
+    /// Edges as `[lo, hi]`, sorted.
+    edges: Array<[u32; 2]>,
+    /// The two faces of each edge, the smaller first.
+    edge_faces: Array<[u32; 2]>,
+    /// The edge of side `k` (corners `k`, `k + 1`) of each face.
+    face_edges: Array<[u32; 3]>,
+}
+
+impl EdgeTable {
+    /// Numbers the edges by their sorted vertex pair, so that the numbering, and with it every
+    /// tree built on it, depends only on the triangles.
+    ///
+    /// # Panics
+    /// On a triangle out of range or degenerate, and on an edge not on exactly two triangles.
+    fn new_in(store: &Store, nv: usize, triangles: &[[u32; 3]]) -> EdgeTable {
+        let nf = triangles.len();
+        // Half-edges keyed by their vertex pair: a sort groups the two sides of each edge.
+        let mut half: Array<[u64; 2]> = store.zeroed(3 * nf);
+        half.par_chunks_mut(3)
+            .zip(triangles.par_iter())
+            .enumerate()
+            .for_each(|(f, (out, t))| {
+                assert!(
+                    t.iter().all(|&v| (v as usize) < nv),
+                    "annotation: triangle {f} {t:?} has a vertex out of range"
+                );
+                assert!(
+                    t[0] != t[1] && t[1] != t[2] && t[0] != t[2],
+                    "annotation: triangle {f} {t:?} is degenerate"
+                );
+                for k in 0..3 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    let (lo, hi) = (a.min(b), a.max(b));
+                    out[k] = [((lo as u64) << 32) | hi as u64, (f * 3 + k) as u64];
+                }
+            });
+        half.par_sort_unstable();
+        let ne = half.len() / 2;
+        let mut edges: Array<[u32; 2]> = store.with_capacity(ne);
+        let mut edge_faces: Array<[u32; 2]> = store.with_capacity(ne);
+        let mut face_edges: Array<[u32; 3]> = store.filled(nf, [NONE; 3]);
+        let mut i = 0;
+        while i < half.len() {
+            let key = half[i][0];
+            let mut j = i + 1;
+            while j < half.len() && half[j][0] == key {
+                j += 1;
+            }
+            let (lo, hi) = ((key >> 32) as u32, key as u32);
+            assert!(
+                j - i == 2,
+                "annotation: edge ({lo}, {hi}) lies on {} triangles, not 2",
+                j - i
+            );
+            let e = edges.len() as u32;
+            edges.push([lo, hi]);
+            let (f0, f1) = ((half[i][1] / 3) as u32, (half[i + 1][1] / 3) as u32);
+            edge_faces.push([f0, f1]);
+            face_edges[f0 as usize][(half[i][1] % 3) as usize] = e;
+            face_edges[f1 as usize][(half[i + 1][1] % 3) as usize] = e;
+            i = j;
+        }
+        EdgeTable {
+            edges,
+            edge_faces,
+            face_edges,
+        }
+    }
+}
+
+/// The `(neighbour, edge)` lists of every vertex, as `(adj_start, adj)`: the breadth-first
+/// search of T and the walk queries need a vertex's edges without a search of the table.
+///
+/// Edges come sorted by (lo, hi), so every list is filled in increasing order of neighbour
+/// (first the smaller neighbours, as `hi`, then the larger), which makes T depend only on the
+/// triangles.
+fn adjacency(store: &Store, nv: usize, edges: &[[u32; 2]]) -> (Array<u32>, Array<[u32; 2]>) {
+    let mut adj_start: Array<u32> = store.zeroed(nv + 1);
+    for &[a, b] in edges.iter() {
+        adj_start[a as usize + 1] += 1;
+        adj_start[b as usize + 1] += 1;
+    }
+    for v in 0..nv {
+        adj_start[v + 1] += adj_start[v];
+    }
+    let mut fill: Array<u32> = store.from_fn(nv, |v| adj_start[v]);
+    let mut adj: Array<[u32; 2]> = store.zeroed(2 * edges.len());
+    for (e, &[a, b]) in edges.iter().enumerate() {
+        adj[fill[a as usize] as usize] = [b, e as u32];
+        fill[a as usize] += 1;
+        adj[fill[b as usize] as usize] = [a, e as u32];
+        fill[b as usize] += 1;
+    }
+    (adj_start, adj)
+}
+
+/// T, the breadth-first spanning forest of the vertex graph: its paths close the basis cycles,
+/// and its edges are the ones annotated zero.
+struct VertexTree {
+    /// Parent of each vertex (`NONE` for roots and unused vertices).
+    parent: Array<u32>,
+    /// Depth of each vertex below its root.
+    depth: Array<u32>,
+    /// 1 for the edges of T.
+    in_tree: Array<u8>,
+}
+
+impl VertexTree {
+    /// One search per component, from its smallest vertex; vertices on no edge are skipped.
+    fn new_in(store: &Store, adj_start: &[u32], adj: &[[u32; 2]], ne: usize) -> VertexTree {
+        let nv = adj_start.len() - 1;
+        let mut parent: Array<u32> = store.filled(nv, NONE);
+        let mut depth: Array<u32> = store.zeroed(nv);
+        let mut seen: Array<u8> = store.zeroed(nv);
+        let mut in_tree: Array<u8> = store.zeroed(ne);
+        let mut queue: Array<u32> = store.with_capacity(nv);
+        for root in 0..nv {
+            if seen[root] != 0 || adj_start[root] == adj_start[root + 1] {
+                continue;
+            }
+            seen[root] = 1;
+            queue.clear();
+            queue.push(root as u32);
+            let mut head = 0;
+            while head < queue.len() {
+                let v = queue[head] as usize;
+                head += 1;
+                for &[w, e] in &adj[adj_start[v] as usize..adj_start[v + 1] as usize] {
+                    if seen[w as usize] == 0 {
+                        seen[w as usize] = 1;
+                        parent[w as usize] = v as u32;
+                        depth[w as usize] = depth[v] + 1;
+                        in_tree[e as usize] = 1;
+                        queue.push(w);
+                    }
+                }
+            }
+        }
+        VertexTree {
+            parent,
+            depth,
+            in_tree,
+        }
+    }
+}
+
+/// C, the breadth-first spanning forest of the dual graph through edges not in T: the edges it
+/// leaves over are the 2g generators, and its shape is the order of the peeling.
+struct DualTree {
+    /// The faces in the order the search reached them: a face comes after its parent.
+    order: Array<u32>,
+    /// The edge from each face to its parent face in C (`NONE` for roots).
+    up_edge: Array<u32>,
+    /// 1 for the edges of C.
+    in_cotree: Array<u8>,
+}
+
+impl DualTree {
+    /// One search per component of the dual graph, from its smallest face, through each
+    /// face's sides in order.
+    fn new_in(
+        store: &Store,
+        face_edges: &[[u32; 3]],
+        edge_faces: &[[u32; 2]],
+        in_tree: &[u8],
+    ) -> DualTree {
+        let nf = face_edges.len();
+        let mut face_seen: Array<u8> = store.zeroed(nf);
+        let mut up_edge: Array<u32> = store.filled(nf, NONE);
+        let mut in_cotree: Array<u8> = store.zeroed(in_tree.len());
+        let mut order: Array<u32> = store.with_capacity(nf);
+        for root in 0..nf {
+            if face_seen[root] != 0 {
+                continue;
+            }
+            face_seen[root] = 1;
+            let start = order.len();
+            order.push(root as u32);
+            let mut head = start;
+            while head < order.len() {
+                let f = order[head] as usize;
+                head += 1;
+                for &e in &face_edges[f] {
+                    if in_tree[e as usize] != 0 {
+                        continue;
+                    }
+                    let [a, b] = edge_faces[e as usize];
+                    let g = if a as usize == f { b } else { a };
+                    if face_seen[g as usize] == 0 {
+                        face_seen[g as usize] = 1;
+                        up_edge[g as usize] = e;
+                        in_cotree[e as usize] = 1;
+                        order.push(g);
+                    }
+                }
+            }
+        }
+        DualTree {
+            order,
+            up_edge,
+            in_cotree,
+        }
+    }
+}
+
+/// A table row for every edge not in T (`slot`, `NONE` for tree edges, which are zero), with
+/// the unit vector `e_k` on left-over edge `k` and zero elsewhere: the start of the peeling.
+fn unit_rows(
+    store: &Store,
+    in_tree: &[u8],
+    leftover: &[u32],
+    words: usize,
+) -> (Array<u32>, Array<u64>) {
+    let ne = in_tree.len();
+    let mut slot: Array<u32> = store.filled(ne, NONE);
+    let mut rows = 0u32;
+    for e in 0..ne {
+        if in_tree[e] == 0 {
+            slot[e] = rows;
+            rows += 1;
+        }
+    }
+    let mut table: Array<u64> = store.zeroed(rows as usize * words);
+    for (k, &e) in leftover.iter().enumerate() {
+        table[slot[e as usize] as usize * words + k / 64] |= 1 << (k % 64);
+    }
+    (slot, table)
+}
+
+/// Fills the rows of C's edges by peeling C from its leaves: a face's three annotations XOR
+/// to zero, so the edge to its parent is the XOR of its two others, known once the face's
+/// subtree is done (a face comes after its parent in `order`).
+fn peel_cotree(
+    mut table: Array<u64>,
+    slot: &[u32],
+    words: usize,
+    face_edges: &[[u32; 3]],
+    order: &[u32],
+    up_edge: &[u32],
+) -> Array<u64> {
+    for &f in order.iter().rev() {
+        let up = up_edge[f as usize];
+        if up == NONE {
+            continue;
+        }
+        let target = slot[up as usize] as usize * words;
+        let others: Vec<u32> = face_edges[f as usize]
+            .iter()
+            .copied()
+            .filter(|&e| e != up && slot[e as usize] != NONE)
+            .map(|e| slot[e as usize])
+            .collect();
+        for w in 0..words {
+            let mut x = 0;
+            for &r in &others {
+                x ^= table[r as usize * words + w];
+            }
+            table[target + w] = x;
+        }
+    }
+    table
+}
+
+/// Drops the zero rows of `table` and renumbers `slot` to match: only the edges that a dual
+/// cycle crosses have a non-zero annotation (a few per cent of them on fine meshes), so the
+/// compact table is what the queries keep.
+fn keep_nonzero_rows(
+    store: &Store,
+    mut table: Array<u64>,
+    slot: &mut [u32],
+    words: usize,
+) -> Array<u64> {
+    let mut nonzero = 0u32;
+    for s in slot.iter_mut() {
+        let r = *s;
+        if r == NONE {
+            continue;
+        }
+        let row = r as usize * words..(r as usize + 1) * words;
+        if table[row.clone()].iter().all(|&x| x == 0) {
+            *s = NONE;
+        } else {
+            let to = nonzero as usize * words;
+            table.copy_within(row, to);
+            *s = nonzero;
+            nonzero += 1;
+        }
+    }
+    let mut t = store.with_capacity(nonzero as usize * words);
+    t.extend_from_slice(&table[..nonzero as usize * words]);
+    t
 }
 
 /// The annotations of an [`Annotation`] as plain slices.
