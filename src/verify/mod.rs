@@ -200,26 +200,93 @@ pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
     let info = topology::analyze(mesh);
     let labels = topology::components(mesh);
     let nc = labels.count as usize;
-    let nv = mesh.positions.len();
-    let bad = |what: String| Error::Loops {
+
+    let referenced = check_references(mesh, file, &info, &labels)?;
+    let needed: Vec<bool> = (0..nc)
+        .map(|c| info.per_component[c].genus.is_some_and(|g| g > 0) || referenced[c])
+        .collect();
+    let (surfaces, local) = surfaces(mesh, &info, &labels, &needed)?;
+    let (walked, mut reports) = walk_loops(mesh, file, &surfaces, &local)?;
+    classify_components(file, &surfaces, &walked, &mut reports)?;
+
+    let mut problems = Vec::new();
+    let claimed: std::collections::BTreeMap<u64, u64> =
+        file.components.iter().flatten().copied().collect();
+    let components = info
+        .per_component
+        .iter()
+        .enumerate()
+        .map(|(c, ci)| {
+            let handles = check_family(c, ci, Family::Handle, &reports, &walked, &mut problems);
+            let tunnels = check_family(c, ci, Family::Tunnel, &reports, &walked, &mut problems);
+            let genus_ok = match (claimed.get(&(c as u64)), ci.genus) {
+                (Some(&said), Some(g)) if said != g => {
+                    problems.push(format!(
+                        "component {c}: the loops file says genus {said}, the mesh's genus is {g}"
+                    ));
+                    false
+                }
+                _ => true,
+            };
+            ComponentCheck {
+                component: c as u64,
+                genus: ci.genus,
+                checked: ci.genus.is_some(),
+                sealed_holes: surfaces[c].as_ref().map_or(0, |s| s.sealed),
+                passed: handles.passed && tunnels.passed && genus_ok,
+                handles,
+                tunnels,
+            }
+        })
+        .collect();
+    Ok(Report {
+        passed: problems.is_empty(),
+        components,
+        loops: reports,
+        problems,
+    })
+}
+
+/// The error for a loops file that does not fit the mesh: such a file is refused, not
+/// reported on, since no check means anything on it.
+fn bad(file: &ParsedLoops, what: String) -> Error {
+    Error::Loops {
         path: file.path.clone(),
         what,
-    };
-    let plural = |n: usize, one: &str| {
-        if n == 1 {
-            format!("{n} {one}")
-        } else {
-            format!("{n} {one}s")
-        }
-    };
+    }
+}
 
+/// `n` and the noun, in the plural unless `n` is 1, for messages that count.
+fn plural(n: usize, one: &str) -> String {
+    if n == 1 {
+        format!("{n} {one}")
+    } else {
+        format!("{n} {one}s")
+    }
+}
+
+/// Refuses a file whose components or vertices are not the mesh's (out of range, on no face,
+/// on another component, on a component with no loops to have) before anything is built on
+/// it; returns which components the loops refer to, since those need a surface whatever their
+/// genus.
+fn check_references(
+    mesh: &Mesh,
+    file: &ParsedLoops,
+    info: &topology::MeshInfo,
+    labels: &topology::Components,
+) -> Result<Vec<bool>> {
+    let nc = labels.count as usize;
+    let nv = mesh.positions.len();
     if let Some(claims) = &file.components {
         for &(c, _) in claims {
             if c >= nc as u64 {
-                return Err(bad(format!(
-                    "components: component {c} is out of range (the mesh has {})",
-                    plural(nc, "component")
-                )));
+                return Err(bad(
+                    file,
+                    format!(
+                        "components: component {c} is out of range (the mesh has {})",
+                        plural(nc, "component")
+                    ),
+                ));
             }
         }
     }
@@ -227,15 +294,18 @@ pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
     for l in &file.loops {
         let name = l.name();
         if l.component >= nc as u64 {
-            return Err(bad(format!(
-                "{name}: component {} is out of range (the mesh has {})",
-                l.component,
-                plural(nc, "component")
-            )));
+            return Err(bad(
+                file,
+                format!(
+                    "{name}: component {} is out of range (the mesh has {})",
+                    l.component,
+                    plural(nc, "component")
+                ),
+            ));
         }
         let c = l.component as usize;
         if info.per_component[c].genus.is_none() {
-            return Err(bad(format!(
+            return Err(bad(file, format!(
                 "{name}: component {c} is not an orientable manifold surface, so it has no handle or tunnel loops"
             )));
         }
@@ -244,34 +314,43 @@ pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
             let at = l.cycle_name(i);
             for &v in cycle {
                 if v as usize >= nv {
-                    return Err(bad(format!(
-                        "{at}: vertex {v} is out of range (the mesh has {nv} vertices)"
-                    )));
+                    return Err(bad(
+                        file,
+                        format!("{at}: vertex {v} is out of range (the mesh has {nv} vertices)"),
+                    ));
                 }
                 match labels.of_vertex[v as usize] {
-                    u32::MAX => return Err(bad(format!("{at}: vertex {v} is on no face"))),
+                    u32::MAX => return Err(bad(file, format!("{at}: vertex {v} is on no face"))),
                     vc if vc as usize != c => {
-                        return Err(bad(format!(
-                            "{at}: vertex {v} is on component {vc}, not {c}"
-                        )))
+                        return Err(bad(
+                            file,
+                            format!("{at}: vertex {v} is on component {vc}, not {c}"),
+                        ))
                     }
                     _ => {}
                 }
             }
             if cycle.len() < 2 {
-                return Err(bad(format!(
-                    "{at}: a closed walk needs at least two vertices"
-                )));
+                return Err(bad(
+                    file,
+                    format!("{at}: a closed walk needs at least two vertices"),
+                ));
             }
         }
     }
+    Ok(referenced)
+}
 
-    let needed: Vec<bool> = (0..nc)
-        .map(|c| info.per_component[c].genus.is_some_and(|g| g > 0) || referenced[c])
-        .collect();
-    let (surfaces, local) = surfaces(mesh, &info, &labels, &needed)?;
-
-    // Every loop is a closed walk on its component's input edges.
+/// Checks that every loop is a closed walk on its component's input edges, and takes its
+/// homology class from the annotation: the linking check and the rank of each family are
+/// built on these. Returns each loop's class and local walks, and its report with the class
+/// still `Null` (the linking check sets it).
+fn walk_loops(
+    mesh: &Mesh,
+    file: &ParsedLoops,
+    surfaces: &[Option<Surface>],
+    local: &[u32],
+) -> Result<(Vec<Walked>, Vec<LoopReport>)> {
     let mut walked = Vec::with_capacity(file.loops.len());
     let mut reports = Vec::with_capacity(file.loops.len());
     for l in &file.loops {
@@ -286,7 +365,7 @@ pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
                 Ok(x) => xor_into(&mut class, &x),
                 Err(e) => {
                     let next = (e.position + 1) % cycle.len();
-                    return Err(bad(format!(
+                    return Err(bad(file, format!(
                         "{}: vertices {} and {} (positions {} and {next}) are not joined by an edge of the mesh, so it is not a closed walk",
                         l.cycle_name(i),
                         cycle[e.position],
@@ -312,8 +391,17 @@ pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
             local: local_cycles,
         });
     }
+    Ok((walked, reports))
+}
 
-    // The linking check, component by component.
+/// The linking check, component by component: sets each loop's class (handle, tunnel,
+/// neither, null) in `reports`; components of genus 0 keep `Null`, as every loop on them is.
+fn classify_components(
+    file: &ParsedLoops,
+    surfaces: &[Option<Surface>],
+    walked: &[Walked],
+    reports: &mut [LoopReport],
+) -> Result<()> {
     for (c, surf) in surfaces.iter().enumerate() {
         let Some(surf) = surf else { continue };
         if surf.ann.genus() == 0 {
@@ -331,97 +419,75 @@ pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
             reports[i].class = class;
         }
     }
+    Ok(())
+}
 
-    // Families.
-    let mut problems = Vec::new();
-    let claimed: std::collections::BTreeMap<u64, u64> =
-        file.components.iter().flatten().copied().collect();
-    let mut components = Vec::with_capacity(nc);
-    for (c, ci) in info.per_component.iter().enumerate() {
-        let family = |f: Family, problems: &mut Vec<String>| -> FamilyReport {
-            let members: Vec<usize> = (0..reports.len())
-                .filter(|&i| reports[i].component == c as u64 && reports[i].family == f)
-                .collect();
-            let want = match f {
-                Family::Handle => LoopClass::Handle,
-                Family::Tunnel => LoopClass::Tunnel,
-            };
-            let of_class = members
-                .iter()
-                .filter(|&&i| reports[i].class == want)
-                .count();
-            let classes: Vec<Vec<u64>> = members.iter().map(|&i| walked[i].class.clone()).collect();
-            let r = rank(&classes);
-            let Some(g) = ci.genus else {
-                return FamilyReport {
-                    loops: members.len(),
-                    of_class,
-                    rank: r,
-                    passed: true,
-                };
-            };
-            let g = g as usize;
-            if members.len() != g {
-                problems.push(format!(
-                    "component {c}: {} for genus {g}",
-                    plural(members.len(), &f.to_string())
-                ));
-            }
-            for &i in &members {
-                let class = reports[i].class;
-                if class != want {
-                    let what = match class {
-                        LoopClass::Null => "null-homologous".to_string(),
-                        LoopClass::Neither => "neither a handle nor a tunnel".to_string(),
-                        other => format!("a {other}"),
-                    };
-                    problems.push(format!(
-                        "{}[{}] (component {c}) is {what}, not a {f}",
-                        f.key(),
-                        reports[i].index
-                    ));
-                }
-            }
-            if members.len() == g && r < g {
-                problems.push(format!(
-                    "component {c}: the {} are not independent (rank {r}, genus {g})",
-                    f.key()
-                ));
-            }
-            FamilyReport {
-                loops: members.len(),
-                of_class,
-                rank: r,
-                passed: members.len() == g && of_class == g && r == g,
-            }
+/// The verdict on one family of one component: as many loops as the genus, each of the
+/// family's class, independent. Pushes a problem for each way it falls short; a component
+/// with no genus (not checked) passes with its counts only.
+fn check_family(
+    c: usize,
+    ci: &topology::ComponentInfo,
+    f: Family,
+    reports: &[LoopReport],
+    walked: &[Walked],
+    problems: &mut Vec<String>,
+) -> FamilyReport {
+    let members: Vec<usize> = (0..reports.len())
+        .filter(|&i| reports[i].component == c as u64 && reports[i].family == f)
+        .collect();
+    let want = match f {
+        Family::Handle => LoopClass::Handle,
+        Family::Tunnel => LoopClass::Tunnel,
+    };
+    let of_class = members
+        .iter()
+        .filter(|&&i| reports[i].class == want)
+        .count();
+    let classes: Vec<Vec<u64>> = members.iter().map(|&i| walked[i].class.clone()).collect();
+    let r = rank(&classes);
+    let Some(g) = ci.genus else {
+        return FamilyReport {
+            loops: members.len(),
+            of_class,
+            rank: r,
+            passed: true,
         };
-        let handles = family(Family::Handle, &mut problems);
-        let tunnels = family(Family::Tunnel, &mut problems);
-        let genus_ok = match (claimed.get(&(c as u64)), ci.genus) {
-            (Some(&said), Some(g)) if said != g => {
-                problems.push(format!(
-                    "component {c}: the loops file says genus {said}, the mesh's genus is {g}"
-                ));
-                false
-            }
-            _ => true,
-        };
-        components.push(ComponentCheck {
-            component: c as u64,
-            genus: ci.genus,
-            checked: ci.genus.is_some(),
-            sealed_holes: surfaces[c].as_ref().map_or(0, |s| s.sealed),
-            passed: handles.passed && tunnels.passed && genus_ok,
-            handles,
-            tunnels,
-        });
+    };
+    let g = g as usize;
+    if members.len() != g {
+        problems.push(format!(
+            "component {c}: {} for genus {g}",
+            plural(members.len(), &f.to_string())
+        ));
     }
-    Ok(Report {
-        passed: problems.is_empty(),
-        components,
-        loops: reports,
-        problems,
-    })
+    for &i in &members {
+        let class = reports[i].class;
+        if class != want {
+            let what = match class {
+                LoopClass::Null => "null-homologous".to_string(),
+                LoopClass::Neither => "neither a handle nor a tunnel".to_string(),
+                other => format!("a {other}"),
+            };
+            problems.push(format!(
+                "{}[{}] (component {c}) is {what}, not a {f}",
+                f.key(),
+                reports[i].index
+            ));
+        }
+    }
+    if members.len() == g && r < g {
+        problems.push(format!(
+            "component {c}: the {} are not independent (rank {r}, genus {g})",
+            f.key()
+        ));
+    }
+    FamilyReport {
+        loops: members.len(),
+        of_class,
+        rank: r,
+        passed: members.len() == g && of_class == g && r == g,
+    }
 }
 
 /// The Euclidean length of closed walks (global ids, already checked to be in range).
