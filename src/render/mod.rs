@@ -597,116 +597,204 @@ fn draw_view(
     normals: &[[f32; 3]],
     overlays: &[Overlay],
 ) -> Vec<u8> {
-    let (w, h) = (cam.w, cam.h);
     let screen: Vec<[f32; 3]> = positions.iter().map(|&p| cam.project(p)).collect();
-    let mut depth = vec![f32::NEG_INFINITY; w * h];
-    let mut normal = vec![[0.0f32; 3]; w * h];
-    for t in triangles {
-        let [a, b, c] = t.map(|v| screen[v as usize]);
-        if !(finite3(a) && finite3(b) && finite3(c)) {
-            continue;
-        }
-        let area = edge(a, b, c);
-        if area.abs() < 1e-12 {
-            continue;
-        }
-        let x0 = a[0].min(b[0]).min(c[0]).floor().max(0.0) as usize;
-        let y0 = a[1].min(b[1]).min(c[1]).floor().max(0.0) as usize;
-        let x1 = (a[0].max(b[0]).max(c[0]).ceil().max(0.0) as usize).min(w);
-        let y1 = (a[1].max(b[1]).max(c[1]).ceil().max(0.0) as usize).min(h);
-        // Smooth shading, but flat across creases: a corner whose vertex normal is far from
-        // the face's normal (a box's edge) takes the face's.
-        let [pa, pb, pc] = t.map(|v| positions[v as usize]);
-        let face = normalize(cross(sub(pb, pa), sub(pc, pa)));
-        let face = [face[0] as f32, face[1] as f32, face[2] as f32];
-        let [na, nb, nc] = t.map(|v| {
-            let n = normals[v as usize];
-            if n[0] * face[0] + n[1] * face[1] + n[2] * face[2] > CREASE_COS {
-                n
-            } else {
-                face
-            }
-        });
-        let eps = -1e-4f32;
-        for py in y0..y1 {
-            for px in x0..x1 {
-                let p = [px as f32 + 0.5, py as f32 + 0.5, 0.0];
-                let wa = edge(b, c, p) / area;
-                let wb = edge(c, a, p) / area;
-                let wc = 1.0 - wa - wb;
-                if wa < eps || wb < eps || wc < eps {
-                    continue;
-                }
-                let z = wa * a[2] + wb * b[2] + wc * c[2];
-                let i = py * w + px;
-                if z > depth[i] {
-                    depth[i] = z;
-                    normal[i] = [0, 1, 2].map(|k| wa * na[k] + wb * nb[k] + wc * nc[k]);
-                }
-            }
-        }
-    }
+    let surface = SurfaceBuffer::draw(cam, &screen, positions, triangles, normals);
+    let loops = LoopBuffer::draw(cam, &screen, &surface.depth, overlays);
+    shade_and_downsample(cam, &surface, &loops)
+}
 
-    // Loops: capsules per edge, depth-tested against the surface.
-    let full_r = (0.0075 * w.min(h) as f32).max(2.0);
-    let bias = 2.5 * (full_r * 1.35 + 1.5) / cam.scale as f32;
-    let mut visible = vec![Fragment::NONE; w * h];
-    let mut hidden = vec![Fragment::NONE; w * h];
-    for o in overlays {
-        for c in o.cycles {
-            // A loop that is small on screen (an eyelet) is drawn thinner, down to 1.5
-            // pixels wide, so that its shape shows rather than a blob.
-            let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-            for &v in c {
-                let p = screen[v as usize];
-                for k in 0..2 {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
-                }
+/// The surface at every supersampled pixel: its nearest depth (`-inf` where it is absent) and
+/// its interpolated normal there, which the shading and the loops' depth test read.
+struct SurfaceBuffer {
+    depth: Vec<f32>,
+    normal: Vec<[f32; 3]>,
+}
+
+impl SurfaceBuffer {
+    /// Rasterizes every triangle with a z-buffer; triangles with a corner off screen to
+    /// infinity, or of no area on screen, are skipped.
+    fn draw(
+        cam: &Camera,
+        screen: &[[f32; 3]],
+        positions: &[V3],
+        triangles: &[[u32; 3]],
+        normals: &[[f32; 3]],
+    ) -> SurfaceBuffer {
+        let (w, h) = (cam.w, cam.h);
+        let mut depth = vec![f32::NEG_INFINITY; w * h];
+        let mut normal = vec![[0.0f32; 3]; w * h];
+        for t in triangles {
+            let [a, b, c] = t.map(|v| screen[v as usize]);
+            if !(finite3(a) && finite3(b) && finite3(c)) {
+                continue;
             }
-            let size = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-            let core_r = (0.12 * size).clamp(2.0, full_r);
-            let rim_r = core_r + (0.35 * core_r).max(1.0);
-            let hidden_r = 0.6 * core_r;
-            for i in 0..c.len() {
-                let a = screen[c[i] as usize];
-                let b = screen[c[(i + 1) % c.len()] as usize];
-                if !(finite3(a) && finite3(b)) {
-                    continue;
-                }
-                let x0 = (a[0].min(b[0]) - rim_r).floor().max(0.0) as usize;
-                let y0 = (a[1].min(b[1]) - rim_r).floor().max(0.0) as usize;
-                let x1 = ((a[0].max(b[0]) + rim_r).ceil().max(0.0) as usize).min(w);
-                let y1 = ((a[1].max(b[1]) + rim_r).ceil().max(0.0) as usize).min(h);
-                let d = [b[0] - a[0], b[1] - a[1]];
-                let len2 = d[0] * d[0] + d[1] * d[1];
-                for py in y0..y1 {
-                    for px in x0..x1 {
-                        let p = [px as f32 + 0.5 - a[0], py as f32 + 0.5 - a[1]];
-                        let t = if len2 > 0.0 {
-                            ((p[0] * d[0] + p[1] * d[1]) / len2).clamp(0.0, 1.0)
-                        } else {
-                            0.0
-                        };
-                        let q = [p[0] - t * d[0], p[1] - t * d[1]];
-                        let dist = (q[0] * q[0] + q[1] * q[1]).sqrt();
-                        if dist > rim_r {
-                            continue;
-                        }
-                        let z = a[2] + t * (b[2] - a[2]);
-                        let i = py * w + px;
-                        if z >= depth[i] - bias {
-                            visible[i].offer(z, kind(o.family, dist > core_r));
-                        } else if dist <= hidden_r {
-                            hidden[i].offer(z, kind(o.family, false));
-                        }
+            let area = edge(a, b, c);
+            if area.abs() < 1e-12 {
+                continue;
+            }
+            let x0 = a[0].min(b[0]).min(c[0]).floor().max(0.0) as usize;
+            let y0 = a[1].min(b[1]).min(c[1]).floor().max(0.0) as usize;
+            let x1 = (a[0].max(b[0]).max(c[0]).ceil().max(0.0) as usize).min(w);
+            let y1 = (a[1].max(b[1]).max(c[1]).ceil().max(0.0) as usize).min(h);
+            let [na, nb, nc] = corner_normals(t, positions, normals);
+            let eps = -1e-4f32;
+            for py in y0..y1 {
+                for px in x0..x1 {
+                    let p = [px as f32 + 0.5, py as f32 + 0.5, 0.0];
+                    let wa = edge(b, c, p) / area;
+                    let wb = edge(c, a, p) / area;
+                    let wc = 1.0 - wa - wb;
+                    if wa < eps || wb < eps || wc < eps {
+                        continue;
+                    }
+                    let z = wa * a[2] + wb * b[2] + wc * c[2];
+                    let i = py * w + px;
+                    if z > depth[i] {
+                        depth[i] = z;
+                        normal[i] = [0, 1, 2].map(|k| wa * na[k] + wb * nb[k] + wc * nc[k]);
                     }
                 }
             }
         }
+        SurfaceBuffer { depth, normal }
+    }
+}
+
+/// The normals to interpolate across triangle `t`: smooth shading, but flat across creases,
+/// so a corner whose vertex normal is far from the face's normal (a box's edge) takes the
+/// face's.
+fn corner_normals(t: &[u32; 3], positions: &[V3], normals: &[[f32; 3]]) -> [[f32; 3]; 3] {
+    let [pa, pb, pc] = t.map(|v| positions[v as usize]);
+    let face = normalize(cross(sub(pb, pa), sub(pc, pa)));
+    let face = [face[0] as f32, face[1] as f32, face[2] as f32];
+    t.map(|v| {
+        let n = normals[v as usize];
+        if n[0] * face[0] + n[1] * face[1] + n[2] * face[2] > CREASE_COS {
+            n
+        } else {
+            face
+        }
+    })
+}
+
+/// The loops at every supersampled pixel: the nearest fragment in front of the surface
+/// (`visible`, drawn opaque) and behind it (`hidden`, drawn faint), so that a loop shows
+/// where it runs round the back.
+struct LoopBuffer {
+    visible: Vec<Fragment>,
+    hidden: Vec<Fragment>,
+}
+
+impl LoopBuffer {
+    /// Draws every loop as capsules per edge, depth-tested against the surface's `depth`.
+    fn draw(cam: &Camera, screen: &[[f32; 3]], depth: &[f32], overlays: &[Overlay]) -> LoopBuffer {
+        let (w, h) = (cam.w, cam.h);
+        let full_r = (0.0075 * w.min(h) as f32).max(2.0);
+        let bias = 2.5 * (full_r * 1.35 + 1.5) / cam.scale as f32;
+        let mut buf = LoopBuffer {
+            visible: vec![Fragment::NONE; w * h],
+            hidden: vec![Fragment::NONE; w * h],
+        };
+        for o in overlays {
+            for c in o.cycles {
+                let pen = Pen::of_cycle(screen, c, full_r, bias, o.family);
+                for i in 0..c.len() {
+                    let a = screen[c[i] as usize];
+                    let b = screen[c[(i + 1) % c.len()] as usize];
+                    if !(finite3(a) && finite3(b)) {
+                        continue;
+                    }
+                    buf.capsule(cam, depth, a, b, &pen);
+                }
+            }
+        }
+        buf
     }
 
-    // Shade, composite, and average 2 x 2 blocks.
+    /// Offers the pixels of the capsule round screen segment `a b` to the buffers: the core
+    /// and rim where the segment is in front of the surface (within the pen's bias), a thinner
+    /// core where it is behind.
+    fn capsule(&mut self, cam: &Camera, depth: &[f32], a: [f32; 3], b: [f32; 3], pen: &Pen) {
+        let (w, h) = (cam.w, cam.h);
+        let Pen {
+            core_r,
+            rim_r,
+            hidden_r,
+            bias,
+            family,
+        } = *pen;
+        let x0 = (a[0].min(b[0]) - rim_r).floor().max(0.0) as usize;
+        let y0 = (a[1].min(b[1]) - rim_r).floor().max(0.0) as usize;
+        let x1 = ((a[0].max(b[0]) + rim_r).ceil().max(0.0) as usize).min(w);
+        let y1 = ((a[1].max(b[1]) + rim_r).ceil().max(0.0) as usize).min(h);
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len2 = d[0] * d[0] + d[1] * d[1];
+        for py in y0..y1 {
+            for px in x0..x1 {
+                let p = [px as f32 + 0.5 - a[0], py as f32 + 0.5 - a[1]];
+                let t = if len2 > 0.0 {
+                    ((p[0] * d[0] + p[1] * d[1]) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let q = [p[0] - t * d[0], p[1] - t * d[1]];
+                let dist = (q[0] * q[0] + q[1] * q[1]).sqrt();
+                if dist > rim_r {
+                    continue;
+                }
+                let z = a[2] + t * (b[2] - a[2]);
+                let i = py * w + px;
+                if z >= depth[i] - bias {
+                    self.visible[i].offer(z, kind(family, dist > core_r));
+                } else if dist <= hidden_r {
+                    self.hidden[i].offer(z, kind(family, false));
+                }
+            }
+        }
+    }
+}
+
+/// How one loop is drawn: its capsules' widths in supersampled pixels, the depth slack that
+/// keeps it in front of the surface it lies on, and its family's colour.
+#[derive(Clone, Copy)]
+struct Pen {
+    core_r: f32,
+    rim_r: f32,
+    hidden_r: f32,
+    bias: f32,
+    family: Family,
+}
+
+impl Pen {
+    /// A loop that is small on screen (an eyelet) is drawn thinner, down to 1.5 pixels wide,
+    /// so that its shape shows rather than a blob; `full_r` is the core of a large one.
+    fn of_cycle(screen: &[[f32; 3]], c: &[u32], full_r: f32, bias: f32, family: Family) -> Pen {
+        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+        for &v in c {
+            let p = screen[v as usize];
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let size = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        let core_r = (0.12 * size).clamp(2.0, full_r);
+        Pen {
+            core_r,
+            rim_r: core_r + (0.35 * core_r).max(1.0),
+            hidden_r: 0.6 * core_r,
+            bias,
+            family,
+        }
+    }
+}
+
+/// Shades the surface, composites the loops over it, and averages `SS x SS` blocks into the
+/// tile's RGB bytes: the supersampling is what smooths the edges of a CPU raster.
+fn shade_and_downsample(cam: &Camera, surface: &SurfaceBuffer, loops: &LoopBuffer) -> Vec<u8> {
+    let (w, h) = (cam.w, cam.h);
+    let (depth, normal) = (&surface.depth, &surface.normal);
+    let (visible, hidden) = (&loops.visible, &loops.hidden);
     let light = normalize(add(
         add(scale(cam.right, -0.45), scale(cam.up, 0.6)),
         scale(cam.toward, 0.75),
