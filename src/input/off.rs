@@ -14,6 +14,37 @@ use crate::storage::Store;
 /// Reads an OFF file from its bytes. `path` names the file in error messages.
 pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
     let mut lines = Lines::new(bytes, path);
+    let (nv, nf) = header(&mut lines)?;
+    // Each record takes at least a few bytes: never trust a count beyond what the file holds.
+    let left = bytes.len() / 6;
+    let mut mesh = Mesh {
+        positions: store.with_capacity((nv as usize).min(left)),
+        triangles: store.with_capacity((nf as usize).min(left)),
+        polygons: 0,
+    };
+    for index in 0..nv {
+        let p = vertex(&mut lines, index, nv)?;
+        mesh.positions.push(p);
+    }
+    let mut corners: Vec<VertexId> = Vec::with_capacity(8);
+    for index in 0..nf {
+        face(&mut lines, index, nf, nv, &mut corners)?;
+        mesh.push_polygon(&corners);
+    }
+    if mesh.triangles.len() > u32::MAX as usize {
+        return Err(lines.err(
+            Element::named("face"),
+            Position::Unknown,
+            "more triangles than this build supports (4294967295)",
+        ));
+    }
+    Ok(mesh)
+}
+
+/// Reads the header, the magic word and the counts (on its line or the next), and returns the
+/// vertex and face counts (the edge count, if any, is not needed and not read). The counts
+/// come first so that the records after them can be read, and checked, one at a time.
+fn header(lines: &mut Lines) -> Result<(u64, u64)> {
     let (line_no, first) = lines.next_tokens()?.ok_or_else(|| {
         lines.err(
             Element::named("header"),
@@ -82,86 +113,84 @@ pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
             format!("{nv} vertices: more than this build supports (4294967295)"),
         ));
     }
-    // Each record takes at least a few bytes: never trust a count beyond what the file holds.
-    let left = bytes.len() / 6;
-    let mut mesh = Mesh {
-        positions: store.with_capacity((nv as usize).min(left)),
-        triangles: store.with_capacity((nf as usize).min(left)),
-        polygons: 0,
-    };
-    for index in 0..nv {
-        let (l, t) = lines.next_tokens()?.ok_or_else(|| {
-            lines.err(
-                Element::at("vertex", index),
-                Position::Unknown,
-                format!("the file ends before vertex {index} (the header declares {nv})"),
-            )
-        })?;
-        let bad =
-            |reason: String| lines.err(Element::at("vertex", index), Position::Line(l), reason);
-        if t.len() < 3 {
-            return Err(bad(format!(
-                "a vertex needs 3 coordinates, found {}",
-                t.len()
-            )));
-        }
-        let mut p = [0.0; 3];
-        for (c, tok) in p.iter_mut().zip(&t) {
-            *c = tok
-                .parse::<f64>()
-                .map_err(|_| bad(format!("`{tok}` is not a number")))?;
-            if !c.is_finite() {
-                return Err(bad(format!("coordinate `{tok}` is not a finite number")));
-            }
-        }
-        mesh.positions.push(p);
-    }
-    let mut corners: Vec<VertexId> = Vec::with_capacity(8);
-    for index in 0..nf {
-        let (l, t) = lines.next_tokens()?.ok_or_else(|| {
-            lines.err(
-                Element::at("face", index),
-                Position::Unknown,
-                format!("the file ends before face {index} (the header declares {nf})"),
-            )
-        })?;
-        let bad = |reason: String| lines.err(Element::at("face", index), Position::Line(l), reason);
-        let n: i64 = t[0]
-            .parse()
-            .map_err(|_| bad(format!("the corner count `{}` is not an integer", t[0])))?;
-        if n < 3 {
-            return Err(bad(format!(
-                "a face needs at least 3 corners, this one has {n}"
-            )));
-        }
-        if t.len() < 1 + n as usize {
-            return Err(bad(format!(
-                "the face declares {n} corners but lists {}",
-                t.len() - 1
-            )));
-        }
-        corners.clear();
-        for tok in &t[1..=n as usize] {
-            let v: i64 = tok
-                .parse()
-                .map_err(|_| bad(format!("corner `{tok}` is not an integer")))?;
-            if v < 0 || v as u64 >= nv {
-                return Err(bad(format!(
-                    "corner index {v} is out of range (the file has {nv} vertices)"
-                )));
-            }
-            corners.push(v as VertexId);
-        }
-        mesh.push_polygon(&corners);
-    }
-    if mesh.triangles.len() > u32::MAX as usize {
-        return Err(lines.err(
-            Element::named("face"),
+    Ok((nv, nf))
+}
+
+/// Reads vertex `index` of the `nv` the header declares: its first three tokens, each a finite
+/// number; the rest of the line (colours, normals) is ignored. One record per call, so that an
+/// error names the vertex and its line.
+fn vertex(lines: &mut Lines, index: u64, nv: u64) -> Result<[f64; 3]> {
+    let (l, t) = lines.next_tokens()?.ok_or_else(|| {
+        lines.err(
+            Element::at("vertex", index),
             Position::Unknown,
-            "more triangles than this build supports (4294967295)",
-        ));
+            format!("the file ends before vertex {index} (the header declares {nv})"),
+        )
+    })?;
+    let bad = |reason: String| lines.err(Element::at("vertex", index), Position::Line(l), reason);
+    if t.len() < 3 {
+        return Err(bad(format!(
+            "a vertex needs 3 coordinates, found {}",
+            t.len()
+        )));
     }
-    Ok(mesh)
+    let mut p = [0.0; 3];
+    for (c, tok) in p.iter_mut().zip(&t) {
+        *c = tok
+            .parse::<f64>()
+            .map_err(|_| bad(format!("`{tok}` is not a number")))?;
+        if !c.is_finite() {
+            return Err(bad(format!("coordinate `{tok}` is not a finite number")));
+        }
+    }
+    Ok(p)
+}
+
+/// Reads face `index` of the `nf` the header declares into `corners`: its corner count, then
+/// that many vertex ids, each below `nv`; anything after them (a colour) is ignored. The
+/// buffer is the caller's so that a file of millions of faces allocates it once.
+fn face(
+    lines: &mut Lines,
+    index: u64,
+    nf: u64,
+    nv: u64,
+    corners: &mut Vec<VertexId>,
+) -> Result<()> {
+    let (l, t) = lines.next_tokens()?.ok_or_else(|| {
+        lines.err(
+            Element::at("face", index),
+            Position::Unknown,
+            format!("the file ends before face {index} (the header declares {nf})"),
+        )
+    })?;
+    let bad = |reason: String| lines.err(Element::at("face", index), Position::Line(l), reason);
+    let n: i64 = t[0]
+        .parse()
+        .map_err(|_| bad(format!("the corner count `{}` is not an integer", t[0])))?;
+    if n < 3 {
+        return Err(bad(format!(
+            "a face needs at least 3 corners, this one has {n}"
+        )));
+    }
+    if t.len() < 1 + n as usize {
+        return Err(bad(format!(
+            "the face declares {n} corners but lists {}",
+            t.len() - 1
+        )));
+    }
+    corners.clear();
+    for tok in &t[1..=n as usize] {
+        let v: i64 = tok
+            .parse()
+            .map_err(|_| bad(format!("corner `{tok}` is not an integer")))?;
+        if v < 0 || v as u64 >= nv {
+            return Err(bad(format!(
+                "corner index {v} is out of range (the file has {nv} vertices)"
+            )));
+        }
+        corners.push(v as VertexId);
+    }
+    Ok(())
 }
 
 /// Non-empty, comment-stripped lines with their 1-based numbers.
