@@ -217,8 +217,71 @@ pub fn analyze(mesh: &Mesh) -> MeshInfo {
     let labels = components(mesh);
     let used: Vec<bool> = labels.of_vertex.iter().map(|&c| c != u32::MAX).collect();
     let ncomp = labels.count;
+    let mut comps = count_elements(faces, &keep, &labels, &used);
+    let mut scan = EdgeScan::run(faces, &table, &labels, &mut comps, &mut first);
+    let non_manifold_vertices = mark_pinched_vertices(
+        faces,
+        &keep,
+        &mut scan.corners,
+        &labels,
+        &mut comps,
+        &mut first,
+    );
+    let boundary_loops = count_boundary_loops(
+        &scan.on_boundary,
+        &mut scan.boundary_sets,
+        &labels,
+        &mut comps,
+    );
+    let (genus_total, chi_total) = settle_components(
+        &mut comps,
+        &scan.comp_non_manifold_edge,
+        &scan.comp_non_orientable,
+    );
+
+    let duplicate_faces = count_duplicates(faces, &keep);
+    let bounding_box = bounding_box(&mesh.positions);
+    let orientable =
+        (scan.non_manifold_edges == 0).then(|| scan.comp_non_orientable.iter().all(|b| !b));
+    let manifold = scan.non_manifold_edges == 0 && non_manifold_vertices == 0;
+    MeshInfo {
+        vertices: nv as u64,
+        isolated_vertices: used.iter().filter(|u| !**u).count() as u64,
+        edges: table.len() as u64,
+        faces: faces.len() as u64,
+        polygons: mesh.polygons,
+        components: ncomp as u64,
+        boundary_edges: scan.boundary_edges,
+        boundary_loops,
+        non_manifold_edges: scan.non_manifold_edges,
+        non_manifold_vertices,
+        manifold,
+        closed: scan.boundary_edges == 0,
+        orientable,
+        consistently_oriented: scan.inconsistent_edges == 0,
+        inconsistent_edges: scan.inconsistent_edges,
+        degenerate_faces,
+        duplicate_faces,
+        euler_characteristic: chi_total,
+        genus: genus_total,
+        bounding_box,
+        per_component: comps,
+        self_intersections: None,
+        first,
+    }
+}
+
+/// One report per component with its vertices and (non-degenerate) faces counted, everything
+/// else at its value for a clean surface; the later steps count edges and take away what
+/// they find wrong.
+fn count_elements(
+    faces: &[[VertexId; 3]],
+    keep: &[bool],
+    labels: &Components,
+    used: &[bool],
+) -> Vec<ComponentInfo> {
     let comp_of_vertex = |v: VertexId| labels.of_vertex[v as usize] as usize;
-    let mut comps: Vec<ComponentInfo> = (0..ncomp as u64)
+    let mut comps: Vec<ComponentInfo> = (0..labels.count as u64)
         .map(|c| ComponentInfo {
             component: c,
             vertices: 0,
@@ -235,71 +298,123 @@ pub fn analyze(mesh: &Mesh) -> MeshInfo {
         let c = comp_of_vertex(v as VertexId);
         comps[c].vertices += 1;
     }
-    for (t, _) in faces.iter().zip(&keep).filter(|(_, k)| **k) {
+    for (t, _) in faces.iter().zip(keep).filter(|(_, k)| **k) {
         let c = comp_of_vertex(t[0]);
         comps[c].faces += 1;
     }
+    comps
+}
 
-    // Edges: boundary, manifold, orientation; corners joined into fans.
-    let mut boundary_sets = UnionFind::new(nv);
-    let mut on_boundary = vec![false; nv];
-    let mut corners = UnionFind::new(faces.len() * 3);
-    let mut flips = ParityUnionFind::new(faces.len());
-    let (mut boundary_edges, mut non_manifold_edges, mut inconsistent_edges) = (0u64, 0u64, 0u64);
-    let mut comp_non_orientable = vec![false; ncomp as usize];
-    let mut comp_non_manifold_edge = vec![false; ncomp as usize];
-    for sides in table.iter() {
-        let h = sides[0];
-        let (lo, hi) = (h.lo(), h.hi());
-        let c = comp_of_vertex(lo);
-        comps[c].edges += 1;
-        // The corner of `lo` and of `hi` in each side's face, to join the fans.
-        let corner = |s: &edges::HalfEdge, v: VertexId| -> u32 {
-            let t = faces[s.face as usize];
-            let k = (0..3)
-                .find(|&k| t[k] == v)
-                .expect("the edge's vertex is in its face");
-            s.face * 3 + k as u32
-        };
-        for s in &sides[1..] {
-            corners.union(corner(&sides[0], lo), corner(s, lo));
-            corners.union(corner(&sides[0], hi), corner(s, hi));
+/// What one pass over the edge table finds: boundary, manifold and orientation defects by
+/// edge, and the sets that the vertex and boundary steps after it need (corners joined into
+/// fans, boundary vertices joined into loops).
+struct EdgeScan {
+    boundary_sets: UnionFind,
+    on_boundary: Vec<bool>,
+    corners: UnionFind,
+    boundary_edges: u64,
+    non_manifold_edges: u64,
+    inconsistent_edges: u64,
+    comp_non_orientable: Vec<bool>,
+    comp_non_manifold_edge: Vec<bool>,
+}
+
+impl EdgeScan {
+    /// Counts each component's edges into `comps` and the first offender of each kind into
+    /// `first`.
+    fn run(
+        faces: &[[VertexId; 3]],
+        table: &EdgeTable,
+        labels: &Components,
+        comps: &mut [ComponentInfo],
+        first: &mut Offenders,
+    ) -> EdgeScan {
+        let nv = labels.of_vertex.len();
+        let ncomp = labels.count;
+        let comp_of_vertex = |v: VertexId| labels.of_vertex[v as usize] as usize;
+        let mut boundary_sets = UnionFind::new(nv);
+        let mut on_boundary = vec![false; nv];
+        let mut corners = UnionFind::new(faces.len() * 3);
+        let mut flips = ParityUnionFind::new(faces.len());
+        let (mut boundary_edges, mut non_manifold_edges, mut inconsistent_edges) =
+            (0u64, 0u64, 0u64);
+        let mut comp_non_orientable = vec![false; ncomp as usize];
+        let mut comp_non_manifold_edge = vec![false; ncomp as usize];
+        for sides in table.iter() {
+            let h = sides[0];
+            let (lo, hi) = (h.lo(), h.hi());
+            let c = comp_of_vertex(lo);
+            comps[c].edges += 1;
+            // The corner of `lo` and of `hi` in each side's face, to join the fans.
+            let corner = |s: &edges::HalfEdge, v: VertexId| -> u32 {
+                let t = faces[s.face as usize];
+                let k = (0..3)
+                    .find(|&k| t[k] == v)
+                    .expect("the edge's vertex is in its face");
+                s.face * 3 + k as u32
+            };
+            for s in &sides[1..] {
+                corners.union(corner(&sides[0], lo), corner(s, lo));
+                corners.union(corner(&sides[0], hi), corner(s, hi));
+            }
+            match sides.len() {
+                1 => {
+                    boundary_edges += 1;
+                    boundary_sets.union(lo, hi);
+                    on_boundary[lo as usize] = true;
+                    on_boundary[hi as usize] = true;
+                    first.boundary_edge.get_or_insert((lo, hi));
+                }
+                2 => {
+                    let (a, b) = (sides[0], sides[1]);
+                    // Consistent faces traverse a shared edge in opposite directions; faces
+                    // that do not must be flipped relative to each other.
+                    let same = a.forward == b.forward;
+                    if same {
+                        inconsistent_edges += 1;
+                        first
+                            .inconsistent_edge
+                            .get_or_insert((lo, hi, a.face, b.face));
+                    }
+                    if !flips.union(a.face, b.face, same as u8) {
+                        comp_non_orientable[c] = true;
+                        first
+                            .non_orientable_edge
+                            .get_or_insert((lo, hi, a.face, b.face));
+                    }
+                }
+                k => {
+                    non_manifold_edges += 1;
+                    comp_non_manifold_edge[c] = true;
+                    first.non_manifold_edge.get_or_insert((lo, hi, k));
+                }
+            }
         }
-        match sides.len() {
-            1 => {
-                boundary_edges += 1;
-                boundary_sets.union(lo, hi);
-                on_boundary[lo as usize] = true;
-                on_boundary[hi as usize] = true;
-                first.boundary_edge.get_or_insert((lo, hi));
-            }
-            2 => {
-                let (a, b) = (sides[0], sides[1]);
-                // Consistent faces traverse a shared edge in opposite directions; faces
-                // that do not must be flipped relative to each other.
-                let same = a.forward == b.forward;
-                if same {
-                    inconsistent_edges += 1;
-                    first
-                        .inconsistent_edge
-                        .get_or_insert((lo, hi, a.face, b.face));
-                }
-                if !flips.union(a.face, b.face, same as u8) {
-                    comp_non_orientable[c] = true;
-                    first
-                        .non_orientable_edge
-                        .get_or_insert((lo, hi, a.face, b.face));
-                }
-            }
-            k => {
-                non_manifold_edges += 1;
-                comp_non_manifold_edge[c] = true;
-                first.non_manifold_edge.get_or_insert((lo, hi, k));
-            }
+        EdgeScan {
+            boundary_sets,
+            on_boundary,
+            corners,
+            boundary_edges,
+            non_manifold_edges,
+            inconsistent_edges,
+            comp_non_orientable,
+            comp_non_manifold_edge,
         }
     }
+}
 
-    // Fans: a vertex whose corners fall into more than one set is non-manifold.
+/// Finds the pinched vertices, those whose corners fall into more than one fan of `corners`
+/// (an edge scan cannot see them: every edge of a bowtie is fine); marks their components
+/// non-manifold and returns how many there are.
+fn mark_pinched_vertices(
+    faces: &[[VertexId; 3]],
+    keep: &[bool],
+    corners: &mut UnionFind,
+    labels: &Components,
+    comps: &mut [ComponentInfo],
+    first: &mut Offenders,
+) -> u64 {
+    let nv = labels.of_vertex.len();
     let mut fan_of = vec![u32::MAX; nv];
     let mut pinched = vec![false; nv];
     for (f, t) in faces.iter().enumerate() {
@@ -320,23 +435,41 @@ pub fn analyze(mesh: &Mesh) -> MeshInfo {
     for (v, _) in pinched.iter().enumerate().filter(|(_, p)| **p) {
         non_manifold_vertices += 1;
         first.non_manifold_vertex.get_or_insert(v as VertexId);
-        let c = comp_of_vertex(v as VertexId);
+        let c = labels.of_vertex[v] as usize;
         comps[c].manifold = false;
     }
+    non_manifold_vertices
+}
 
-    // Boundary loops: connected pieces of the boundary graph.
-    let mut seen_root = vec![false; nv];
+/// Counts the boundary loops, the connected pieces of the boundary graph, in all and per
+/// component: the genus of a surface with boundary needs them.
+fn count_boundary_loops(
+    on_boundary: &[bool],
+    boundary_sets: &mut UnionFind,
+    labels: &Components,
+    comps: &mut [ComponentInfo],
+) -> u64 {
+    let mut seen_root = vec![false; on_boundary.len()];
     let mut boundary_loops = 0u64;
     for (v, _) in on_boundary.iter().enumerate().filter(|(_, b)| **b) {
         let r = boundary_sets.find(v as VertexId) as usize;
         if !seen_root[r] {
             seen_root[r] = true;
             boundary_loops += 1;
-            let c = comp_of_vertex(v as VertexId);
+            let c = labels.of_vertex[v] as usize;
             comps[c].boundary_loops += 1;
         }
     }
+    boundary_loops
+}
 
+/// Settles each component's manifoldness, orientability, Euler characteristic and genus from
+/// what the scans found, and returns the totals (the genus only when every component has one).
+fn settle_components(
+    comps: &mut [ComponentInfo],
+    comp_non_manifold_edge: &[bool],
+    comp_non_orientable: &[bool],
+) -> (Option<u64>, i64) {
     let mut genus_total = Some(0u64);
     let mut chi_total = 0i64;
     for (c, info) in comps.iter_mut().enumerate() {
@@ -357,36 +490,7 @@ pub fn analyze(mesh: &Mesh) -> MeshInfo {
             _ => None,
         };
     }
-
-    let duplicate_faces = count_duplicates(faces, &keep);
-    let bounding_box = bounding_box(&mesh.positions);
-    let orientable = (non_manifold_edges == 0).then(|| comp_non_orientable.iter().all(|b| !b));
-    let manifold = non_manifold_edges == 0 && non_manifold_vertices == 0;
-    MeshInfo {
-        vertices: nv as u64,
-        isolated_vertices: used.iter().filter(|u| !**u).count() as u64,
-        edges: table.len() as u64,
-        faces: faces.len() as u64,
-        polygons: mesh.polygons,
-        components: ncomp as u64,
-        boundary_edges,
-        boundary_loops,
-        non_manifold_edges,
-        non_manifold_vertices,
-        manifold,
-        closed: boundary_edges == 0,
-        orientable,
-        consistently_oriented: inconsistent_edges == 0,
-        inconsistent_edges,
-        degenerate_faces,
-        duplicate_faces,
-        euler_characteristic: chi_total,
-        genus: genus_total,
-        bounding_box,
-        per_component: comps,
-        self_intersections: None,
-        first,
-    }
+    (genus_total, chi_total)
 }
 
 /// Faces whose vertex set repeats an earlier face's.
