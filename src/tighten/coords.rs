@@ -55,6 +55,13 @@ impl Echelon {
         true
     }
 
+    /// Whether `x` lies in the subspace.
+    pub(super) fn contains(&self, x: &[u64]) -> bool {
+        let mut y = x.to_vec();
+        self.reduce(&mut y);
+        y.iter().all(|&w| w == 0)
+    }
+
     /// The dimension.
     pub(super) fn rank(&self) -> usize {
         self.rows.len()

@@ -20,7 +20,12 @@
 //! loops: those of the tunnels, grown to half the longest handle, find every tight handle
 //! that could enter the family, and the handles' vertices, grown to half the longest tunnel,
 //! every such tunnel. Rounds repeat with the new loops' vertices until no root is left to
-//! grow; at that point the result is a fixed point with this guarantee: **every tight loop
+//! grow. Intersection numbers depend on classes alone, so a loop of one family whose dual
+//! (the sum of the other family's loops it must cross) is spanned by loops rooted in an
+//! earlier round, to at least half its length, is already covered by those roots: the new
+//! loops need none for it (`Run::along_radii`), and only trees confined to a small band
+//! around it still search near it. At that point the result is a fixed point with this
+//! guarantee: **every tight loop
 //! of the exhaustive answer (below) is among the candidates, so when the exhaustive answer
 //! consists of tight loops, the default mode returns a family of the same total length.**
 //! Without tightness the guarantee is void; on every shared mesh where the exhaustive mode
@@ -65,11 +70,13 @@ use crate::topology::surface::Surface;
 
 pub mod classes;
 mod coords;
+mod local;
 mod pairing;
 mod tree;
 pub use classes::Classes;
 
 use coords::{Coords, Echelon};
+use local::{Local, LOCAL_MIN};
 use tree::Tree;
 
 /// How roots are chosen.
@@ -165,6 +172,9 @@ struct Cand {
     band: u32,
 }
 
+/// A band made for a local search: its index in `Run::bands` and its vertices in id order.
+type Band = (u32, Vec<u32>);
+
 /// The band of a tree that was not confined.
 const NO_BAND: u32 = u32::MAX;
 
@@ -175,6 +185,9 @@ const WINDOW: f64 = 0.25;
 const BAND: f64 = 0.25;
 /// How near (as a fraction of the spacing) a root already grown makes a new one needless.
 const NEAR: f64 = 0.5;
+/// The largest band (as a fraction of the surface's vertices) in which a loop whose dual
+/// was rooted before is still searched near (`Run::refining_roots`).
+const LOCAL_BAND: f64 = 0.1;
 
 impl Cand {
     fn key(&self) -> (u32, u32, u32, u32) {
@@ -264,6 +277,9 @@ struct Run<'a> {
     /// Per vertex of a loop: the vertices of that loop in its window, and the radius, to be
     /// grown when the vertex, as a root, finds a loop that is chosen.
     windows: HashMap<u32, Vec<(u32, f64)>>,
+    /// Per family: the classes of the loops whose roots were grown in a refining round,
+    /// with the radius they were grown to (see [`Run::along_radii`]).
+    rooted: Vec<Vec<(Vec<u64>, f64)>>,
     observer: &'a dyn Observer,
 }
 
@@ -303,48 +319,53 @@ impl Run<'_> {
         for &(p, r, _) in &banded {
             self.confined.insert(p, r);
         }
+        banded.sort_by_key(|x| (x.2, x.0));
         todo.extend(banded);
-        let mut used: Vec<u32> = todo.iter().map(|x| x.2).filter(|&b| b != NO_BAND).collect();
-        used.sort_unstable();
-        used.dedup();
-        let bands: HashMap<u32, Vec<u32>> = used
-            .par_iter()
-            .map_init(
-                || Tree::new(self.s),
-                |t, &b| {
-                    let (l, width) = &self.bands[b as usize];
-                    (b, t.band(self.s, l, *width))
-                },
-            )
-            .collect();
+        // One job per free root, and one per band with all its roots: a band is made where
+        // its trees grow, so a thread holds one band at a time, not every band of the batch.
+        let mut jobs: Vec<(u32, Vec<(u32, f64)>)> = Vec::new();
+        for &(p, r, b) in &todo {
+            match jobs.last_mut() {
+                Some((lb, roots)) if b != NO_BAND && *lb == b => roots.push((p, r)),
+                _ => jobs.push((b, vec![(p, r)])),
+            }
+        }
         let limits = self.limits();
         let (s, ann, coords, observer) = (self.s, self.ann, &self.coords, self.observer);
-        let bands = &bands;
+        let bands = &self.bands;
         let nf = self.families.len();
         observer.add_work(todo.len() as u64);
         let settled = std::sync::atomic::AtomicUsize::new(0);
+        let free_settled = std::sync::atomic::AtomicUsize::new(0);
+        let nfree = todo.iter().filter(|x| x.2 == NO_BAND).count();
         let t0 = std::time::Instant::now();
-        let found: Pool = todo
+        let found: Pool = jobs
             .par_iter()
             .fold(
                 || (None::<Tree>, vec![HashMap::new(); nf]),
-                |(t, mut pool), &(root, radius, band)| {
+                |(t, mut pool), (band, roots)| {
                     let mut t = t.unwrap_or_else(|| Tree::new(s));
-                    let mut emit = |f: tree::Found<'_>| {
-                        let c = Cand {
-                            length: f.length,
-                            root,
-                            u: f.u,
-                            v: f.v,
-                            band,
+                    let members = bands.get(*band as usize).map(|(l, w)| t.band(s, l, *w));
+                    for &(root, radius) in roots {
+                        let mut emit = |f: tree::Found<'_>| {
+                            let c = Cand {
+                                length: f.length,
+                                root,
+                                u: f.u,
+                                v: f.v,
+                                band: *band,
+                            };
+                            offer(&mut pool[f.family], f.class, c);
                         };
-                        offer(&mut pool[f.family], f.class, c);
-                    };
-                    let with = Some((coords, &limits[..]));
-                    let band = bands.get(&band).map(|b| &b[..]);
-                    t.grow_emitting(s, ann, with, root, radius, None, band, &mut emit);
-                    settled.fetch_add(t.settled, std::sync::atomic::Ordering::Relaxed);
-                    observer.advance(1);
+                        let with = Some((coords, &limits[..]));
+                        let members = members.as_deref();
+                        t.grow_emitting(s, ann, with, root, radius, None, members, &mut emit);
+                        settled.fetch_add(t.settled, std::sync::atomic::Ordering::Relaxed);
+                        if members.is_none() {
+                            free_settled.fetch_add(t.settled, std::sync::atomic::Ordering::Relaxed);
+                        }
+                        observer.advance(1);
+                    }
                     (Some(t), pool)
                 },
             )
@@ -354,9 +375,10 @@ impl Run<'_> {
         if std::env::var_os("HANTUN_TIGHTEN_DEBUG").is_some() {
             let rmax = todo.iter().map(|x| x.1).fold(0.0, f64::max);
             eprintln!(
-                "grow: {} roots, radius <= {rmax:.4}, {} settled, {:.3} s, pool {:?}, limits {:?}",
+                "grow: {} roots ({nfree} free), radius <= {rmax:.4}, {} settled ({} free), {:.3} s, pool {:?}, limits {:?}",
                 todo.len(),
                 settled.into_inner(),
+                free_settled.into_inner(),
                 t0.elapsed().as_secs_f64(),
                 self.pool.iter().map(|m| m.len()).collect::<Vec<_>>(),
                 limits
@@ -474,6 +496,10 @@ impl Run<'_> {
     ///   grown to its length (a shorter loop of its family through them lies within half of
     ///   it; twice that lets them find a neighbour of the loop too) and confined to a band
     ///   a quarter of its length wide around it.
+    /// - Where the other family's loop that a loop's roots would look for is covered
+    ///   already (`Run::along_radii`), only the roots of that loop within a band around the
+    ///   covered loop, confined to it and grown to half its length: a local search for a
+    ///   loop near it, skipped when the band holds over a tenth of the surface.
     fn refining_roots(&mut self, spacing: f64) -> Refining {
         let nf = self.families.len();
         let limits = self.limits();
@@ -492,22 +518,20 @@ impl Run<'_> {
                 }
             }
         }
+        let mut rooted = Vec::new();
+        let mut local = Vec::new();
         for f in 0..nf {
+            let (radii, near) = self.along_radii(f);
             let fam = &self.families[f];
-            let radii: Vec<f64> = match nf {
-                1 => vec![limits[0] / 2.0; fam.loops.len()],
-                _ => {
-                    let o = &self.families[(f + 1) % nf];
-                    pairing::radii(self.s, &fam.loops, &o.loops, &o.lengths)
-                        .filter(|_| nf == 2)
-                        .unwrap_or_else(|| {
-                            let r = (0..nf).filter(|&o| o != f).map(|o| limits[o]);
-                            vec![r.fold(0.0, f64::max) / 2.0; fam.loops.len()]
-                        })
+            local.extend(near.into_iter().map(|(k, i)| (f, k, i)));
+            for (k, ((l, &r), &length)) in
+                fam.loops.iter().zip(&radii).zip(&fam.lengths).enumerate()
+            {
+                if r == 0.0 {
+                    continue;
                 }
-            };
-            for ((l, &r), &length) in fam.loops.iter().zip(&radii).zip(&fam.lengths) {
                 let r = r * (1.0 + 1e-9);
+                rooted.push((f, fam.classes[k].clone(), r));
                 // At least eight roots a loop: a short loop crossed by long ones would
                 // otherwise get two or three.
                 let gap = (spacing * r).min(length / 8.0);
@@ -527,7 +551,114 @@ impl Run<'_> {
                 }
             }
         }
+        for (f, class, r) in rooted {
+            self.rooted[f].push((class, r));
+        }
+        self.local_roots(&local, spacing, &mut confined);
         Refining { roots, confined }
+    }
+
+    /// The local search of `Run::refining_roots`: for each `(f, k, i)`, the roots of loop
+    /// `k` of family `f` within the band around loop `i` of the other family (whose dual
+    /// was rooted before), confined to that band and grown to half its length.
+    fn local_roots(
+        &mut self,
+        local: &[(usize, usize, usize)],
+        spacing: f64,
+        confined: &mut Vec<(u32, f64, u32)>,
+    ) {
+        let mut band_of: HashMap<(usize, usize), Option<Band>> = HashMap::new();
+        let mut t = Tree::new(self.s);
+        let n = self.s.vertex_count() as f64;
+        let nf = self.families.len();
+        for &(f, k, i) in local {
+            let o = (f + 1) % nf;
+            let (ol, olen) = (&self.families[o].loops[i], self.families[o].lengths[i]);
+            let bands = &mut self.bands;
+            let entry = band_of.entry((o, i)).or_insert_with(|| {
+                let members = t.band(self.s, ol, BAND * olen);
+                // A band over a tenth of the surface is no local search: its trees would
+                // cost what the roots skipped above would have.
+                (members.len() as f64 <= LOCAL_BAND * n).then(|| {
+                    bands.push((ol.clone(), BAND * olen));
+                    ((bands.len() - 1) as u32, members)
+                })
+            });
+            let Some((b, members)) = entry else {
+                continue;
+            };
+            let r = (1.0 + 1e-9) * olen / 2.0;
+            let (l, length) = (&self.families[f].loops[k], self.families[f].lengths[k]);
+            let gap = (spacing * r).min(length / 8.0);
+            for (p, picked, window) in windows(self.s, l, gap, WINDOW * gap) {
+                if members.binary_search(&p).is_err() {
+                    continue;
+                }
+                if picked {
+                    confined.push((p, r, *b));
+                }
+                self.windows
+                    .entry(p)
+                    .or_insert_with(|| window.into_iter().map(|v| (v, r)).collect());
+            }
+        }
+    }
+
+    /// Per loop of family `f`: the radius its roots must reach, 0 when it needs none.
+    ///
+    /// A loop `b'` of the other family can replace `b_i` only if it is shorter and crosses
+    /// `b_i`'s dual `b_i* = sum of a_k with M[i][k] = 1` ([`pairing::duals`]) an odd
+    /// number of times; intersection numbers depend on classes alone, so `b'` then crosses,
+    /// an odd number of times, some loop of any set whose classes sum to `b_i*`. If loops
+    /// whose classes span `b_i*` were rooted before to at least `|b_i| / 2`, those roots
+    /// have already looked for `b'` (within the spacing of their roots, as the current
+    /// loops' roots would): `b_i` then needs no roots on the current loops. Otherwise the
+    /// loops `a_k` of `b_i*` need half its length.
+    fn along_radii(&self, f: usize) -> (Vec<f64>, Vec<(usize, usize)>) {
+        let nf = self.families.len();
+        let limits = self.limits();
+        let fam = &self.families[f];
+        if nf == 1 {
+            return (vec![limits[0] / 2.0; fam.loops.len()], Vec::new());
+        }
+        let o = &self.families[(f + 1) % nf];
+        let Some(m) = pairing::duals(self.s, &fam.loops, &o.loops).filter(|_| nf == 2) else {
+            let r = (0..nf).filter(|&o| o != f).map(|o| limits[o]);
+            return (
+                vec![r.fold(0.0, f64::max) / 2.0; fam.loops.len()],
+                Vec::new(),
+            );
+        };
+        let words = self.coords.words;
+        // The other family's loops by need, largest first, against the loops rooted before
+        // by radius, largest first: one echelon grows as the need falls.
+        let mut need: Vec<(f64, usize)> = o.lengths.iter().map(|&l| l / 2.0).zip(0..).collect();
+        need.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let mut before: Vec<&(Vec<u64>, f64)> = self.rooted[f].iter().collect();
+        before.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let mut span = Echelon::default();
+        let mut next = 0;
+        let mut radii = vec![0.0; fam.loops.len()];
+        let mut near = Vec::new();
+        for (r, i) in need {
+            while next < before.len() && before[next].1 >= r {
+                span.insert(&before[next].0);
+                next += 1;
+            }
+            let terms: Vec<usize> = (0..fam.loops.len()).filter(|&k| m.get(i, k)).collect();
+            let mut dual = vec![0u64; words];
+            for &k in &terms {
+                coords::xor(&mut dual, &fam.classes[k]);
+            }
+            if span.contains(&dual) {
+                near.extend(terms.into_iter().map(|k| (k, i)));
+                continue;
+            }
+            for k in terms {
+                radii[k] = f64::max(radii[k], r);
+            }
+        }
+        (radii, near)
     }
 
     /// Roots every `spacing` along each loop of family `f` (every vertex for 0).
@@ -746,6 +877,7 @@ fn tighten_in_place(
         confined: HashMap::new(),
         bands: Vec::new(),
         windows: HashMap::new(),
+        rooted: vec![Vec::new(); nf],
         observer,
     };
     let mut rounds = 0;
@@ -803,100 +935,4 @@ fn tighten_in_place(
             }
         })
         .collect()
-}
-
-/// Surfaces at least this large are renumbered for tightening ([`Local`]).
-const LOCAL_MIN: usize = 1 << 14;
-
-/// A copy of a surface with its vertices in Morton order (a Z curve through the bounding
-/// box), for the trees: the sweep's height order puts a vertex's neighbours a level set
-/// apart in memory, so on a large mesh every step of Dijkstra missed the caches; in Morton
-/// order a ball is a few runs of nearby ids. Costs 44 bytes per vertex while tightening.
-struct Local {
-    surface: Surface,
-    classes: Classes,
-    /// `order[new] = old`.
-    order: Vec<u32>,
-    /// `rank[old] = new`.
-    rank: Vec<u32>,
-}
-
-/// Interleaves the low 21 bits of `x` with two zero bits between each.
-fn spread(x: u64) -> u64 {
-    let mut x = x & 0x1f_ffff;
-    x = (x | x << 32) & 0x1f00000000ffff;
-    x = (x | x << 16) & 0x1f0000ff0000ff;
-    x = (x | x << 8) & 0x100f00f00f00f00f;
-    x = (x | x << 4) & 0x10c30c30c30c30c3;
-    (x | x << 2) & 0x1249249249249249
-}
-
-impl Local {
-    fn new(s: &Surface, ann: &Classes) -> Local {
-        let n = s.vertex_count();
-        let p = s.positions.points();
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for i in 0..n {
-            let q = p.get(i);
-            for k in 0..3 {
-                lo[k] = lo[k].min(q[k]);
-                hi[k] = hi[k].max(q[k]);
-            }
-        }
-        let scale: Vec<f64> = (0..3)
-            .map(|k| {
-                if hi[k] > lo[k] {
-                    2_097_151.0 / (hi[k] - lo[k])
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let mut keyed: Vec<(u64, u32)> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let q = p.get(i);
-                let c = |k: usize| spread(((q[k] - lo[k]) * scale[k]) as u64);
-                (c(0) | c(1) << 1 | c(2) << 2, i as u32)
-            })
-            .collect();
-        keyed.par_sort_unstable();
-        let order: Vec<u32> = keyed.into_iter().map(|x| x.1).collect();
-        let mut rank = vec![0u32; n];
-        for (new, &old) in order.iter().enumerate() {
-            rank[old as usize] = new as u32;
-        }
-        let store = s.store();
-        let mut starts: Vec<u32> = Vec::with_capacity(n + 1);
-        starts.push(0);
-        for &old in &order {
-            let d = s.neighbours(old).len() as u32;
-            starts.push(starts.last().copied().unwrap_or(0) + d);
-        }
-        let link: Vec<u32> = order
-            .iter()
-            .flat_map(|&old| s.neighbours(old).iter().map(|&y| rank[y as usize]))
-            .collect();
-        let classes = ann.renumbered(link.len(), |h| {
-            // New half-edge h leaves new vertex v: the same position in the old ring.
-            let v = starts.partition_point(|&x| x <= h) - 1;
-            s.link_start[order[v] as usize] + (h - starts[v])
-        });
-        let surface = Surface {
-            global: store.from_fn(n, |i| s.global[order[i] as usize]),
-            positions: crate::mesh::Positions::gather(store, n, |i| p.get(order[i] as usize)),
-            triangles: store.with_capacity(0),
-            link_start: store.from_vec(starts),
-            link: store.from_vec(link),
-            reoriented_faces: s.reoriented_faces,
-            seals: s.seals,
-            span: None,
-        };
-        Local {
-            surface,
-            classes,
-            order,
-            rank,
-        }
-    }
 }

@@ -76,22 +76,9 @@ pub(super) fn pairing(s: &Surface, a: &[Walks], b: &[Walks]) -> z2::BitMatrix {
     p
 }
 
-/// Per loop of `a`: half the longest loop of `b` that roots on it must still be able to
-/// find (see the module docs); `None` when the pairing is singular (it never is for
-/// handles and tunnels).
-pub(super) fn radii(s: &Surface, a: &[Walks], b: &[Walks], b_lengths: &[f64]) -> Option<Vec<f64>> {
-    let p = pairing(s, a, b);
-    let m = z2::inverse(&p)?;
-    // M[i][k]: rows by loops of b, columns by loops of a.
-    Some(
-        (0..a.len())
-            .map(|k| {
-                (0..b.len())
-                    .filter(|&i| m.get(i, k))
-                    .map(|i| b_lengths[i])
-                    .fold(0.0, f64::max)
-                    / 2.0
-            })
-            .collect(),
-    )
+/// `M = P^-1` for `P[k][i] = a_k . b_i`: rows by loops of `b`, columns by loops of `a`
+/// (`M[i][k] = 1` when `a_k` is a term of the dual of `b_i`); `None` when the pairing is
+/// singular (it never is for handles and tunnels).
+pub(super) fn duals(s: &Surface, a: &[Walks], b: &[Walks]) -> Option<z2::BitMatrix> {
+    z2::inverse(&pairing(s, a, b))
 }

@@ -235,6 +235,14 @@ impl Tree {
         let at: &mut [u32] = at;
         let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
         let sealed = s.seals.is_some();
+        let ctx = Scan {
+            s,
+            ann,
+            coords,
+            limits,
+            w,
+            sealed,
+        };
         at[root as usize] = 0;
         nodes.push(Node {
             dist: 0.0,
@@ -260,38 +268,7 @@ impl Tree {
                 break;
             }
             *settled += 1;
-            if n.parent == UNSEEN {
-                nodes[tx].depth = 0;
-                nodes[tx].jump = 0;
-            } else {
-                let pi = at[n.parent as usize];
-                let np = nodes[pi as usize];
-                let j = np.jump as usize;
-                let nj = nodes[j];
-                // Myers' rule: jump twice as far when the parent's two jumps are equal.
-                let jump = if np.depth - nj.depth == nj.depth - nodes[nj.jump as usize].depth {
-                    nj.jump
-                } else {
-                    pi
-                };
-                let cls = match (coords, ann.row(n.edge)) {
-                    (None, _) => 0,
-                    // A zero edge: the parent's path class.
-                    (Some(_), None) => np.cls,
-                    (Some(c), Some(r)) => {
-                        let base = np.cls as usize * w;
-                        for (k, &x) in c.row(r).iter().enumerate() {
-                            let y = class[base + k] ^ x;
-                            class.push(y);
-                        }
-                        (class.len() / w - 1) as u32
-                    }
-                };
-                let m = &mut nodes[tx];
-                m.depth = np.depth + 1;
-                m.jump = jump;
-                m.cls = cls;
-            }
+            settle(nodes, at, class, coords, ann, w, tx);
             if let Some([u, v]) = until {
                 if x == u || x == v {
                     waiting -= 1;
@@ -307,52 +284,14 @@ impl Tree {
                 let ty = at[yi];
                 if ty != UNSEEN && nodes[ty as usize].depth != UNSEEN {
                     if scan {
-                        let (nx, ny) = (nodes[tx], nodes[ty as usize]);
-                        if y == nx.parent || ny.parent == x {
-                            continue;
-                        }
-                        // Both tree paths of one class across an edge of class zero (most
-                        // pairs): the loop is null, known before anything is measured.
-                        let row = ann.row(h);
-                        if nx.cls == ny.cls && row.is_none() {
-                            continue;
-                        }
-                        let (cx, cy) = (nx.cls as usize * w, ny.cls as usize * w);
-                        for (k, z) in xw.iter_mut().enumerate() {
-                            *z = class[cx + k] ^ class[cy + k];
-                        }
-                        if let (Some(r), Some(c)) = (row, coords) {
-                            for (a, b) in xw.iter_mut().zip(c.row(r)) {
-                                *a ^= *b;
-                            }
-                        }
-                        let Some(family) = coords.and_then(|c| family_of(&c.blocks, &xw)) else {
-                            continue;
+                        let ends = Ends {
+                            x,
+                            y,
+                            tx,
+                            ty: ty as usize,
+                            h,
                         };
-                        let (lo, hi) = if x < y { (xi, yi) } else { (yi, xi) };
-                        let mut edge = distance(position(lo), position(hi));
-                        if sealed {
-                            edge += seal_penalty(s, lo, hi);
-                        }
-                        // Summed from the smaller vertex, as a scan by vertex would: the
-                        // same bits whichever end settles last.
-                        let (nu, nv) = if x < y { (nx, ny) } else { (ny, nx) };
-                        let full = nu.dist + edge + nv.dist;
-                        // Even the largest cancellation leaves it too long.
-                        if full - 2.0 * nx.dist.min(ny.dist) >= limits[family] {
-                            continue;
-                        }
-                        let a = ancestor(nodes, at, tx, ty as usize);
-                        let length = full - 2.0 * nodes[a].dist;
-                        if length < limits[family] {
-                            emit(Found {
-                                family,
-                                class: &xw,
-                                length,
-                                u: x.min(y),
-                                v: x.max(y),
-                            });
-                        }
+                        close(&ctx, nodes, at, class, &mut xw, ends, &position, emit);
                     }
                     continue;
                 }
@@ -494,6 +433,138 @@ impl Tree {
         a.reverse(); // ancestor .. u
         a.extend(&b[..b.len() - 1]); // v .. just below the ancestor
         crate::loops::walk::reduce(a)
+    }
+}
+
+/// What the test of a non-tree edge reads and never changes.
+struct Scan<'a> {
+    s: &'a Surface,
+    ann: &'a Classes,
+    coords: Option<&'a Coords>,
+    limits: &'a [f64],
+    /// Words of a class.
+    w: usize,
+    sealed: bool,
+}
+
+/// A non-tree edge between two settled vertices: its ends, their nodes, its half-edge.
+struct Ends {
+    x: u32,
+    y: u32,
+    tx: usize,
+    ty: usize,
+    h: u32,
+}
+
+/// Settles node `tx`: its depth, its jump pointer and its tree path's class (the parent's,
+/// plus the edge's when that is not zero).
+#[inline(always)]
+fn settle(
+    nodes: &mut [Node],
+    at: &[u32],
+    class: &mut Array<u64>,
+    coords: Option<&Coords>,
+    ann: &Classes,
+    w: usize,
+    tx: usize,
+) {
+    let n = nodes[tx];
+    if n.parent == UNSEEN {
+        nodes[tx].depth = 0;
+        nodes[tx].jump = 0;
+        return;
+    }
+    let pi = at[n.parent as usize];
+    let np = nodes[pi as usize];
+    let j = np.jump as usize;
+    let nj = nodes[j];
+    // Myers' rule: jump twice as far when the parent's two jumps are equal.
+    let jump = if np.depth - nj.depth == nj.depth - nodes[nj.jump as usize].depth {
+        nj.jump
+    } else {
+        pi
+    };
+    let cls = match (coords, ann.row(n.edge)) {
+        (None, _) => 0,
+        // A zero edge: the parent's path class.
+        (Some(_), None) => np.cls,
+        (Some(c), Some(r)) => {
+            let base = np.cls as usize * w;
+            for (k, &x) in c.row(r).iter().enumerate() {
+                let y = class[base + k] ^ x;
+                class.push(y);
+            }
+            (class.len() / w - 1) as u32
+        }
+    };
+    let m = &mut nodes[tx];
+    m.depth = np.depth + 1;
+    m.jump = jump;
+    m.cls = cls;
+}
+
+/// Tests the canonical loop of a non-tree edge between two settled vertices: emits it when
+/// its class lies in one family and it is shorter than that family's limit.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn close(
+    ctx: &Scan<'_>,
+    nodes: &[Node],
+    at: &[u32],
+    class: &[u64],
+    xw: &mut [u64],
+    e: Ends,
+    position: &impl Fn(usize) -> [f64; 3],
+    emit: &mut dyn FnMut(Found<'_>),
+) {
+    let Ends { x, y, tx, ty, h } = e;
+    let (xi, yi) = (x as usize, y as usize);
+    let w = ctx.w;
+    let (nx, ny) = (nodes[tx], nodes[ty]);
+    if y == nx.parent || ny.parent == x {
+        return;
+    }
+    // Both tree paths of one class across an edge of class zero (most
+    // pairs): the loop is null, known before anything is measured.
+    let row = ctx.ann.row(h);
+    if nx.cls == ny.cls && row.is_none() {
+        return;
+    }
+    let (cx, cy) = (nx.cls as usize * w, ny.cls as usize * w);
+    for (k, z) in xw.iter_mut().enumerate() {
+        *z = class[cx + k] ^ class[cy + k];
+    }
+    if let (Some(r), Some(c)) = (row, ctx.coords) {
+        for (a, b) in xw.iter_mut().zip(c.row(r)) {
+            *a ^= *b;
+        }
+    }
+    let Some(family) = ctx.coords.and_then(|c| family_of(&c.blocks, xw)) else {
+        return;
+    };
+    let (lo, hi) = if x < y { (xi, yi) } else { (yi, xi) };
+    let mut edge = distance(position(lo), position(hi));
+    if ctx.sealed {
+        edge += seal_penalty(ctx.s, lo, hi);
+    }
+    // Summed from the smaller vertex, as a scan by vertex would: the
+    // same bits whichever end settles last.
+    let (nu, nv) = if x < y { (nx, ny) } else { (ny, nx) };
+    let full = nu.dist + edge + nv.dist;
+    // Even the largest cancellation leaves it too long.
+    if full - 2.0 * nx.dist.min(ny.dist) >= ctx.limits[family] {
+        return;
+    }
+    let a = ancestor(nodes, at, tx, ty);
+    let length = full - 2.0 * nodes[a].dist;
+    if length < ctx.limits[family] {
+        emit(Found {
+            family,
+            class: xw,
+            length,
+            u: x.min(y),
+            v: x.max(y),
+        });
     }
 }
 
