@@ -28,6 +28,11 @@
 //!    `hantun-loops/1` document ([`schema`]: its types, JSON, and reading it back);
 //!    [`output`] writes its OBJ and PLY views, and every file atomically.
 //!
+//! [`run`] is `hantun loops` as library calls: one [`run::Options`] with every policy of the
+//! command line (holes, weld, self-intersections, memory budget, work directory, threads,
+//! tightening), and the steps around the pipeline (reading, welding, the self-intersection
+//! check, the warnings), so that every caller writes the document the command line writes.
+//!
 //! Every array of the mesh's size lives in a [`storage::Store`]: on the heap within a
 //! memory budget, beyond it in memory-mapped spill files, so that a mesh larger than memory
 //! runs through the same code.
@@ -72,6 +77,7 @@ pub mod pipeline;
 pub mod progress;
 pub mod reeb;
 pub mod render;
+pub mod run;
 pub mod schema;
 #[allow(unsafe_code)]
 pub mod storage;

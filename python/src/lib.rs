@@ -7,13 +7,14 @@
 use std::path::{Path, PathBuf};
 
 use hantun::input::{self, Format};
-use hantun::pipeline::{self, LoopOptions, SelfIntersections};
+use hantun::pipeline::LoopOptions;
 use hantun::progress::Silent;
+use hantun::run::{self, SelfIntersections};
 use hantun::schema::{LoopsFile, ParsedLoops};
 use hantun::storage::Store;
 use hantun::tighten::{TightenMode, TightenOptions};
 use hantun::topology::{self, holes::HolePolicy};
-use hantun::{CompactMesh, Error, Mesh};
+use hantun::{Error, Mesh};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
@@ -134,18 +135,10 @@ fn format_of(format: Option<&str>) -> Result<Option<Format>, Error> {
     })
 }
 
-/// The options of `hantun loops`, as the Python layer passes them.
-struct RunOptions {
-    loop_options: LoopOptions,
-    threads: Option<usize>,
-    weld: bool,
-    self_intersections: SelfIntersections,
-    memory_budget: Option<u64>,
-    work_dir: Option<PathBuf>,
-}
-
+/// The options of `hantun loops` ([`run::Options`]), as the Python layer passes them.
 #[allow(clippy::too_many_arguments)]
 fn run_options(
+    format: Option<Format>,
     direction: Option<[f64; 3]>,
     threads: Option<usize>,
     tighten: &str,
@@ -155,7 +148,7 @@ fn run_options(
     self_intersections: &str,
     memory_budget: Option<&str>,
     work_dir: Option<PathBuf>,
-) -> Result<RunOptions, Error> {
+) -> Result<run::Options, Error> {
     let mode = match tighten {
         "fast" => Some(TightenMode::Fast),
         "exhaustive" => Some(TightenMode::Exhaustive),
@@ -193,10 +186,11 @@ fn run_options(
             hantun::storage::budget::parse_size(s)
                 .map_err(|e| Error::Options(format!("memory_budget: {e}")))?,
         ),
-        None => hantun::storage::budget::default_budget(),
+        None => None,
     };
-    Ok(RunOptions {
-        loop_options: LoopOptions {
+    Ok(run::Options {
+        format,
+        loops: LoopOptions {
             direction,
             tighten: mode.map(|mode| TightenOptions {
                 max_rounds,
@@ -205,71 +199,23 @@ fn run_options(
             }),
             holes,
         },
-        threads,
         weld,
         self_intersections,
         memory_budget,
         work_dir,
+        threads,
     })
 }
 
-impl RunOptions {
-    fn store(&self) -> Result<Store, Error> {
-        match self.memory_budget {
-            Some(b) => Store::bounded(b, self.work_dir.as_deref()),
-            None => Ok(Store::in_memory()),
-        }
-    }
-
-    /// Runs `f` on a pool of the requested size (the result does not depend on it), or
-    /// on rayon's global pool.
-    fn in_pool<T: Send>(&self, f: impl FnOnce() -> Result<T, Error> + Send) -> Result<T, Error> {
-        match self.threads {
-            Some(n) => rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| Error::Internal(format!("thread pool: {e}")))?
-                .install(f),
-            None => f(),
-        }
-    }
-}
-
-/// What `hantun loops` does between reading and writing, in the same order, so that the
-/// document (warnings included) is the command line's.
+/// The library's run ([`run::Prepared::find_loops`]) and one warning the command line has no
+/// need of: a work directory that could not take an array is an error there, but here it is
+/// reported and the array kept in memory.
 fn compute(
-    mut mesh: CompactMesh,
-    notes: Vec<String>,
-    path: &Path,
-    options: &RunOptions,
+    prepared: run::Prepared,
+    options: &run::Options,
     store: &Store,
 ) -> Result<LoopsFile, Error> {
-    let welded = if options.weld {
-        let mut wide = mesh.into_mesh();
-        let welded = topology::weld(&mut wide);
-        mesh = wide.into();
-        welded
-    } else {
-        0
-    };
-    let policy = options.self_intersections;
-    let intersecting = pipeline::find_self_intersections(path, &mesh, policy)?;
-    // The failure of the linking forms on a self-intersecting mesh is the input's, as in
-    // the command line.
-    let mut result = pipeline::find_loops_owned(mesh, path, &options.loop_options, &Silent)
-        .map_err(|e| pipeline::blame_self_intersections(e, path, intersecting.as_ref(), policy))?;
-    if welded > 0 {
-        result.warnings.insert(
-            0,
-            format!("--weld merged {welded} vertices at the positions of earlier vertices"),
-        );
-    }
-    for (i, note) in notes.into_iter().enumerate() {
-        result.warnings.insert(i, note);
-    }
-    if let Some(x) = intersecting {
-        result.warnings.insert(0, x.warning);
-    }
+    let mut result = prepared.find_loops(options, &Silent, false)?.loops;
     if store.stats().fallbacks > 0 {
         result.warnings.push(format!(
             "{} arrays could not be spilled to the work directory and stayed in memory",
@@ -301,6 +247,7 @@ fn loops_arrays(
     let (v, f) = (vertices.as_bytes(), faces.as_bytes());
     let work = || -> Result<String, Error> {
         let options = run_options(
+            None,
             direction,
             threads,
             tighten,
@@ -314,7 +261,8 @@ fn loops_arrays(
         let store = options.store()?;
         options.in_pool(|| {
             let mesh = mesh_from_arrays(v, f, &name, &store)?;
-            compute(mesh.into(), Vec::new(), &name, &options, &store)?.to_json()
+            let prepared = run::prepare(mesh.into(), Vec::new(), &name, &options)?;
+            compute(prepared, &options, &store)?.to_json()
         })
     };
     py.detach(work).map_err(|e| raise(py, e))
@@ -339,8 +287,8 @@ fn loops_file(
     work_dir: Option<PathBuf>,
 ) -> PyResult<String> {
     let work = || -> Result<String, Error> {
-        let format = format_of(format)?;
         let options = run_options(
+            format_of(format)?,
             direction,
             threads,
             tighten,
@@ -353,8 +301,8 @@ fn loops_file(
         )?;
         let store = options.store()?;
         options.in_pool(|| {
-            let (mesh, read) = input::read_compact(&path, format, &store)?;
-            compute(mesh, read.notes, &path, &options, &store)?.to_json()
+            let prepared = run::read(&path, &options, &store, &Silent)?;
+            compute(prepared, &options, &store)?.to_json()
         })
     };
     py.detach(work).map_err(|e| raise(py, e))

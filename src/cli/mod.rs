@@ -10,9 +10,10 @@ use std::time::Instant;
 
 use hantun::input::Format;
 use hantun::progress::{Observer, Phase};
+use hantun::schema::LoopsFile;
 use hantun::storage::Store;
 use hantun::topology::{self, MeshInfo};
-use hantun::{input, Error};
+use hantun::{input, run, Error, Mesh};
 
 /// Why a subcommand stopped.
 pub enum Failure {
@@ -283,7 +284,8 @@ pub struct LoopsArgs {
     pub self_intersections: SelfIntersectionPolicy,
 }
 
-/// `hantun loops --self-intersections`.
+/// `hantun loops --self-intersections`: the names of [`run::SelfIntersections`], whose policy
+/// the library applies.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum SelfIntersectionPolicy {
     /// Go on with a warning.
@@ -292,6 +294,16 @@ pub enum SelfIntersectionPolicy {
     Error,
     /// Do not check.
     Ignore,
+}
+
+impl From<SelfIntersectionPolicy> for run::SelfIntersections {
+    fn from(p: SelfIntersectionPolicy) -> Self {
+        match p {
+            SelfIntersectionPolicy::Warn => run::SelfIntersections::Warn,
+            SelfIntersectionPolicy::Error => run::SelfIntersections::Error,
+            SelfIntersectionPolicy::Ignore => run::SelfIntersections::Ignore,
+        }
+    }
 }
 
 /// `--format`.
@@ -327,6 +339,15 @@ pub enum Tighten {
     Exhaustive,
 }
 
+impl From<Tighten> for hantun::tighten::TightenMode {
+    fn from(t: Tighten) -> Self {
+        match t {
+            Tighten::Fast => hantun::tighten::TightenMode::Fast,
+            Tighten::Exhaustive => hantun::tighten::TightenMode::Exhaustive,
+        }
+    }
+}
+
 /// `--holes`.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Holes {
@@ -334,6 +355,15 @@ pub enum Holes {
     Seal,
     /// Refuse a mesh with boundary.
     Error,
+}
+
+impl From<Holes> for hantun::topology::holes::HolePolicy {
+    fn from(h: Holes) -> Self {
+        match h {
+            Holes::Seal => hantun::topology::holes::HolePolicy::Seal,
+            Holes::Error => hantun::topology::holes::HolePolicy::Error,
+        }
+    }
 }
 
 /// On Ctrl-C, SIGTERM (what supervisors send) or SIGHUP: a message and exit 130 at once.
@@ -374,6 +404,42 @@ pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
 
 /// `hantun loops MESH -o LOOPS.json [--obj LOOPS.obj] [--ply LOOPS.ply] [--vtk LOOPS.vtk] ...`.
 pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
+    refuse_to_overwrite_input(&args)?;
+    if args.threads == Some(0) {
+        return Err(Failure::Lib(Error::Options(
+            "--threads must be at least 1".into(),
+        )));
+    }
+    let start = Instant::now();
+    let options = run_options(&args);
+    let store = options.store()?;
+    exit_on_interrupt();
+    options.in_pool(|| Ok(loops_in_pool(&args, &options, &store, start)))?
+}
+
+/// The options of the library's run (`hantun::run`) that `args` choose.
+fn run_options(args: &LoopsArgs) -> run::Options {
+    run::Options {
+        format: args.format.map(Format::from),
+        loops: hantun::pipeline::LoopOptions {
+            holes: args.holes.into(),
+            direction: args.direction,
+            tighten: (!args.no_tighten).then(|| hantun::tighten::TightenOptions {
+                max_rounds: args.max_rounds,
+                mode: args.tighten.into(),
+                ..Default::default()
+            }),
+        },
+        weld: args.weld,
+        self_intersections: args.self_intersections.into(),
+        memory_budget: args.memory_budget,
+        work_dir: args.work_dir.clone(),
+        threads: args.threads,
+    }
+}
+
+/// No output may be the input mesh.
+fn refuse_to_overwrite_input(args: &LoopsArgs) -> Result<(), Failure> {
     for out in std::iter::once(&args.output)
         .chain(args.obj.as_ref())
         .chain(args.ply.as_ref())
@@ -386,141 +452,43 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
             ))));
         }
     }
-    if let Some(n) = args.threads {
-        if n == 0 {
-            return Err(Failure::Lib(Error::Options(
-                "--threads must be at least 1".into(),
-            )));
-        }
-        // The first pool wins; a library user who built one keeps it.
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global();
-    }
-    let start = Instant::now();
-    let budget = args
-        .memory_budget
-        .or_else(hantun::storage::budget::default_budget);
-    let store = match budget {
-        Some(b) => Store::bounded(b, args.work_dir.as_deref())?,
-        None => Store::in_memory(),
-    };
-    exit_on_interrupt();
+    Ok(())
+}
+
+/// `hantun loops` on the run's worker threads: the library's run, then the files and the
+/// messages.
+fn loops_in_pool(
+    args: &LoopsArgs,
+    options: &run::Options,
+    store: &Store,
+    start: Instant,
+) -> Result<(), Failure> {
     let bars = !args.quiet && io::stderr().is_terminal();
     let monitor = monitor::Monitor::new(bars, args.stats);
-    monitor.begin(Phase::Read, 0);
-    // Float coordinates are read in single precision (exactly), which the Reeb stage reads
-    // faster and holds in half the memory; what needs double precision widens them.
-    let (mut mesh, read) = input::read_compact(&args.mesh, args.format.map(Format::from), &store)?;
-    store.check()?;
-    input::require_faces(
-        &args.mesh,
-        mesh.vertex_count(),
-        mesh.triangles.len(),
-        mesh.polygons,
-    )?;
-    let welded = if args.weld {
-        let mut wide = mesh.into_mesh();
-        let welded = topology::weld(&mut wide);
-        mesh = wide.into();
-        welded
-    } else {
-        0
-    };
-    // Self-intersections (issue 6): before anything is computed or written.
-    let policy = match args.self_intersections {
-        SelfIntersectionPolicy::Warn => hantun::pipeline::SelfIntersections::Warn,
-        SelfIntersectionPolicy::Error => hantun::pipeline::SelfIntersections::Error,
-        SelfIntersectionPolicy::Ignore => hantun::pipeline::SelfIntersections::Ignore,
-    };
-    let intersecting = hantun::pipeline::find_self_intersections(&args.mesh, &mesh, policy)?;
-    if let (Some(x), false) = (&intersecting, args.quiet) {
-        let _ = writeln!(io::stderr(), "hantun: warning: {}", x.warning);
-    }
-    let options = hantun::pipeline::LoopOptions {
-        holes: match args.holes {
-            Holes::Seal => hantun::topology::holes::HolePolicy::Seal,
-            Holes::Error => hantun::topology::holes::HolePolicy::Error,
-        },
-        direction: args.direction,
-        tighten: (!args.no_tighten).then(|| hantun::tighten::TightenOptions {
-            max_rounds: args.max_rounds,
-            mode: match args.tighten {
-                Tighten::Fast => hantun::tighten::TightenMode::Fast,
-                Tighten::Exhaustive => hantun::tighten::TightenMode::Exhaustive,
-            },
-            ..Default::default()
-        }),
-    };
-    // The failure of the linking forms on a self-intersecting mesh is the input's (issue 20).
-    let blame = |e| {
-        hantun::pipeline::blame_self_intersections(e, &args.mesh, intersecting.as_ref(), policy)
+    let prepared = run::read(&args.mesh, options, store, &monitor)?;
+    // Shown before the long part of the run; recorded first in the loops file.
+    let printed_early = match (prepared.self_intersections(), args.quiet) {
+        (Some(x), false) => {
+            let _ = writeln!(io::stderr(), "hantun: warning: {}", x.warning);
+            1
+        }
+        (Some(_), true) => 1,
+        (None, _) => 0,
     };
     // The views are drawn over the input mesh: only then is it kept to the end.
-    let (mut result, mesh) = match args.obj.is_some() || args.ply.is_some() || args.vtk.is_some() {
-        true => {
-            let mesh = mesh.into_mesh();
-            (
-                hantun::pipeline::find_loops_observed(&mesh, &args.mesh, &options, &monitor)
-                    .map_err(blame)?,
-                Some(mesh),
-            )
-        }
-        false => (
-            hantun::pipeline::find_loops_owned(mesh, &args.mesh, &options, &monitor)
-                .map_err(blame)?,
-            None,
-        ),
-    };
-    if welded > 0 {
-        result.warnings.insert(
-            0,
-            format!("--weld merged {welded} vertices at the positions of earlier vertices"),
-        );
-    }
-    for (i, note) in read.notes.into_iter().enumerate() {
-        result.warnings.insert(i, note);
-    }
-    // Recorded first in the loops file; already printed above.
-    let printed_early = intersecting.is_some() as usize;
-    if let Some(x) = intersecting {
-        result.warnings.insert(0, x.warning);
-    }
+    let views = args.obj.is_some() || args.ply.is_some() || args.vtk.is_some();
+    let found = prepared.find_loops(options, &monitor, views)?;
+    let mut result = found.loops;
     // A spill file that the work directory could not hold (a full disk) ends the run here at
     // the latest, before anything is written.
     store.check()?;
     monitor.begin(Phase::Write, 0);
-    // The VTK view is the one that can refuse a mesh (too many vertices): before anything
-    // is written, so that an error leaves every output as it was.
-    let vtk_bytes = match (&args.vtk, &mesh) {
-        (Some(_), Some(mesh)) => Some(result.to_vtk(&mesh.positions)?),
-        _ => None,
-    };
-    // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
-    if let (Some(obj), Some(mesh)) = (&args.obj, &mesh) {
-        hantun::output::write_atomic(obj, result.to_obj(&mesh.positions).as_bytes())?;
-    }
-    if let (Some(ply), Some(mesh)) = (&args.ply, &mesh) {
-        hantun::output::write_atomic(ply, &result.to_ply(&mesh.positions, &mesh.triangles))?;
-    }
-    if let (Some(vtk), Some(bytes)) = (&args.vtk, vtk_bytes) {
-        hantun::output::write_atomic(vtk, &bytes)?;
+    if let Some(mesh) = &found.mesh {
+        write_views(args, &result, mesh)?;
     }
     if args.stats {
         // Figures up to here; the JSON itself is written after.
-        let (phases, peak_anon) = monitor.finish();
-        let st = store.stats();
-        let stats = hantun::schema::RunStats {
-            threads: rayon::current_num_threads(),
-            memory_budget: budget,
-            seconds: start.elapsed().as_secs_f64(),
-            peak_resident: monitor::status_bytes("VmHWM:"),
-            peak_anonymous: peak_anon,
-            heap_arrays_peak: st.heap_peak,
-            spilled: st.spilled,
-            spilled_peak: st.spilled_peak,
-            phases,
-        };
+        let stats = run_stats(monitor, store, start);
         print_stats(&stats);
         result.stats = Some(stats);
     } else {
@@ -535,31 +503,74 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         },
     )?;
     if !args.quiet {
-        let mut err = io::stderr().lock();
-        for w in &result.warnings[printed_early..] {
-            let _ = writeln!(err, "hantun: warning: {w}");
-        }
-        for c in &result.components {
-            let total = |loops: &[hantun::schema::Loop]| -> (usize, f64) {
-                let mine: Vec<_> = loops
-                    .iter()
-                    .filter(|l| l.component == c.component)
-                    .collect();
-                (mine.len(), mine.iter().map(|l| l.length).sum::<f64>() + 0.0)
-            };
-            let (nh, lh) = total(&result.handles);
-            let (nt, lt) = total(&result.tunnels);
-            let _ = writeln!(
-                err,
-                "hantun: component {}: genus {}, {} vertices; {nh} handles (total length {lh:.6}), {nt} tunnels (total length {lt:.6})",
-                c.component, c.genus, c.vertices
-            );
-        }
-        let _ = writeln!(
-            err,
-            "hantun: done in {:.3} s",
-            start.elapsed().as_secs_f64()
-        );
+        print_summary(&result, printed_early, start);
     }
     Ok(())
+}
+
+/// The OBJ, PLY and VTK views of the loops over `mesh`, those that `args` ask for.
+fn write_views(args: &LoopsArgs, result: &LoopsFile, mesh: &Mesh) -> Result<(), Failure> {
+    // The VTK view is the one that can refuse a mesh (too many vertices): before anything
+    // is written, so that an error leaves every output as it was.
+    let vtk_bytes = match &args.vtk {
+        Some(_) => Some(result.to_vtk(&mesh.positions)?),
+        None => None,
+    };
+    // Views first, the loops file last: a pipeline that waits for the JSON finds the rest.
+    if let Some(obj) = &args.obj {
+        hantun::output::write_atomic(obj, result.to_obj(&mesh.positions).as_bytes())?;
+    }
+    if let Some(ply) = &args.ply {
+        hantun::output::write_atomic(ply, &result.to_ply(&mesh.positions, &mesh.triangles))?;
+    }
+    if let (Some(vtk), Some(bytes)) = (&args.vtk, vtk_bytes) {
+        hantun::output::write_atomic(vtk, &bytes)?;
+    }
+    Ok(())
+}
+
+/// The `--stats` figures of the run so far.
+fn run_stats(monitor: monitor::Monitor, store: &Store, start: Instant) -> hantun::schema::RunStats {
+    let (phases, peak_anon) = monitor.finish();
+    let st = store.stats();
+    hantun::schema::RunStats {
+        threads: rayon::current_num_threads(),
+        memory_budget: store.budget(),
+        seconds: start.elapsed().as_secs_f64(),
+        peak_resident: monitor::status_bytes("VmHWM:"),
+        peak_anonymous: peak_anon,
+        heap_arrays_peak: st.heap_peak,
+        spilled: st.spilled,
+        spilled_peak: st.spilled_peak,
+        phases,
+    }
+}
+
+/// The warnings not printed yet and a line per component, on stderr.
+fn print_summary(result: &LoopsFile, printed_early: usize, start: Instant) {
+    let mut err = io::stderr().lock();
+    for w in &result.warnings[printed_early..] {
+        let _ = writeln!(err, "hantun: warning: {w}");
+    }
+    for c in &result.components {
+        let total = |loops: &[hantun::schema::Loop]| -> (usize, f64) {
+            let mine: Vec<_> = loops
+                .iter()
+                .filter(|l| l.component == c.component)
+                .collect();
+            (mine.len(), mine.iter().map(|l| l.length).sum::<f64>() + 0.0)
+        };
+        let (nh, lh) = total(&result.handles);
+        let (nt, lt) = total(&result.tunnels);
+        let _ = writeln!(
+            err,
+            "hantun: component {}: genus {}, {} vertices; {nh} handles (total length {lh:.6}), {nt} tunnels (total length {lt:.6})",
+            c.component, c.genus, c.vertices
+        );
+    }
+    let _ = writeln!(
+        err,
+        "hantun: done in {:.3} s",
+        start.elapsed().as_secs_f64()
+    );
 }
