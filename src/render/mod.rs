@@ -33,6 +33,7 @@
 //! the same at any thread count.
 
 mod font;
+mod legend;
 
 use std::path::Path;
 
@@ -42,6 +43,8 @@ use crate::error::{Error, Result};
 use crate::geometry::{add, cross, dot, scale, sub, V3};
 use crate::mesh::Mesh;
 use crate::schema::{Family, ParsedLoops, HANDLE_COLOR, TUNNEL_COLOR};
+pub use legend::legend_height;
+use legend::{draw_legend, legend_scale};
 
 /// The background color.
 pub const BACKGROUND: [u8; 3] = [255, 255, 255];
@@ -219,20 +222,6 @@ pub struct Tile {
     pub width: u32,
     /// Height.
     pub height: u32,
-}
-
-/// The scale of the legend's font: 1 font pixel is this many image pixels.
-fn legend_scale(options: &RenderOptions) -> usize {
-    (options.height as usize / 200).clamp(1, 3)
-}
-
-/// The height of the legend's strip at the bottom of the image (0 without a legend).
-pub fn legend_height(options: &RenderOptions) -> u32 {
-    if options.legend {
-        ((font::HEIGHT + 6) * legend_scale(options)) as u32
-    } else {
-        0
-    }
 }
 
 /// Where each view goes in the image, in view order: the grid of tiles fills the image
@@ -858,85 +847,6 @@ fn finite3(p: [f32; 3]) -> bool {
 /// Twice the signed area of `(a, b, p)` in the screen plane.
 fn edge(a: [f32; 3], b: [f32; 3], p: [f32; 3]) -> f32 {
     (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
-}
-
-fn plural(n: usize, one: &str, many: &str) -> String {
-    format!("{n} {}", if n == 1 { one } else { many })
-}
-
-/// Sets `text` in the legend's font at `(x, y)` (top left), `s` image pixels per font
-/// pixel; returns the x after it.
-fn draw_text(image: &mut Image, x: usize, y: usize, s: usize, text: &str, color: [u8; 3]) -> usize {
-    let (iw, ih) = (image.width as usize, image.height as usize);
-    let mut cx = x;
-    for ch in text.chars() {
-        for (gy, bits) in font::glyph(ch).iter().enumerate() {
-            for gx in 0..font::WIDTH {
-                if bits >> (font::WIDTH - 1 - gx) & 1 == 1 {
-                    for dy in 0..s {
-                        for dx in 0..s {
-                            let (px, py) = (cx + gx * s + dx, y + gy * s + dy);
-                            if px < iw && py < ih {
-                                image.put(px, py, color);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        cx += (font::WIDTH + 1) * s;
-    }
-    cx
-}
-
-/// The legend, a strip of `strip` rows at the bottom: a swatch and a count per family, the
-/// genus, and a faint swatch for the hidden parts.
-fn draw_legend(
-    image: &mut Image,
-    s: usize,
-    strip: usize,
-    handles: usize,
-    tunnels: usize,
-    genus: Option<u64>,
-) {
-    let (iw, ih) = (image.width as usize, image.height as usize);
-    let top = ih - strip + (strip - font::HEIGHT * s) / 2;
-    let swatch = font::HEIGHT * s;
-    let surface = [200u8, 200, 204];
-    let faint = |c: [u8; 3]| -> [u8; 3] {
-        [0, 1, 2]
-            .map(|k| (surface[k] as f32 + (c[k] as f32 - surface[k] as f32) * 0.45).round() as u8)
-    };
-    let box_at = |image: &mut Image, x: usize, c: [u8; 3]| {
-        for y in top..(top + swatch).min(ih) {
-            for xx in x..(x + swatch).min(iw) {
-                image.put(xx, y, c);
-            }
-        }
-    };
-    let text = [40u8, 40, 40];
-    let gap = 4 * font::WIDTH * s;
-    let mut x = 3 * s;
-    for (c, label) in [
-        (HANDLE_COLOR, plural(handles, "handle", "handles")),
-        (TUNNEL_COLOR, plural(tunnels, "tunnel", "tunnels")),
-    ] {
-        box_at(image, x, c);
-        x = draw_text(image, x + swatch + 2 * s, top, s, &label, text) + gap;
-    }
-    if let Some(g) = genus {
-        x = draw_text(image, x, top, s, &format!("genus {g}"), text) + gap;
-    }
-    box_at(image, x, faint(HANDLE_COLOR));
-    box_at(image, x + swatch, faint(TUNNEL_COLOR));
-    draw_text(
-        image,
-        x + 2 * swatch + 2 * s,
-        top,
-        s,
-        "behind the surface",
-        [110, 110, 110],
-    );
 }
 
 #[cfg(test)]
