@@ -1,5 +1,6 @@
 //! The subcommands: each turns parsed options into library calls and prints the result.
 
+pub mod alloc;
 pub mod monitor;
 pub mod render;
 pub mod verify;

@@ -145,7 +145,7 @@ impl Monitor {
 
 impl Observer for Monitor {
     fn begin(&self, phase: Phase, work: u64) {
-        crate::trim_freed_memory();
+        super::alloc::trim_freed_memory();
         if let Some(r) = &self.record {
             let mut r = r.lock().unwrap_or_else(|e| e.into_inner());
             r.close();
