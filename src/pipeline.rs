@@ -493,13 +493,9 @@ fn component_loops(
         max_level_set: 0,
         tighten_rounds: 0,
     };
-    // Local ids are sweep positions (Surface::extract_ordered): the order is the identity.
-    let identity: Array<u32> = surface
-        .store()
-        .from_fn(surface.vertex_count(), |i| i as u32);
-    debug_assert!(reeb::height_order(&surface, dir).0[..] == identity[..]);
-    let (order, rank) = (&identity[..], &identity[..]);
-    let (graph, stats, _) = sweep::run(&surface, order, rank, None);
+    // Local ids are sweep positions (Surface::extract_all): the sweep walks them in order.
+    debug_assert!(reeb::in_sweep_order(&surface, dir));
+    let (graph, stats, _) = sweep::run(&surface, None);
     observer.advance(faces);
     report.reeb_nodes = graph.nodes.len() as u64;
     report.reeb_arcs = graph.arcs.len() as u64;
@@ -520,11 +516,10 @@ fn component_loops(
     }
     surface.store().check()?;
     observer.begin(Phase::Lift, faces);
-    let cycles = loops::cycle_basis(&graph, rank);
-    let initial = loops::lift(&surface, &graph, order, rank, &cycles);
-    // The sweep order is the identity from here on (rank[v] = v): nothing of the mesh's
-    // size is kept beyond the surface.
-    drop((identity, cycles, graph));
+    let cycles = loops::cycle_basis(&graph);
+    let initial = loops::lift(&surface, &graph, &cycles);
+    // Nothing of the mesh's size is kept beyond the surface.
+    drop((cycles, graph));
     observer.advance(faces);
     surface.store().check()?;
     observer.begin(Phase::Link, 2 * genus as u64);

@@ -29,12 +29,13 @@ pub struct ReebCycle {
 }
 
 /// Step 2: the g canonical cycles of a maximum-weight spanning tree, with arc weights the
-/// rank of the lower node's vertex. Sorted by the rank of their lowest vertex.
+/// sweep position (the local id) of the lower node's vertex. Sorted by the position of
+/// their lowest vertex.
 ///
 /// # Complexity
 /// O(A log A) for the arcs, plus the total length of the cycles.
-pub fn cycle_basis(graph: &ReebGraph, rank: &[u32]) -> Vec<ReebCycle> {
-    let weight = |a: u32| rank[graph.nodes[graph.arcs[a as usize].lo as usize].vertex as usize];
+pub fn cycle_basis(graph: &ReebGraph) -> Vec<ReebCycle> {
+    let weight = |a: u32| graph.nodes[graph.arcs[a as usize].lo as usize].vertex;
     let mut arcs: Vec<u32> = (0..graph.arcs.len() as u32).collect();
     // Heaviest first; ties by arc id so that the tree does not depend on anything else.
     arcs.sort_unstable_by_key(|&a| (std::cmp::Reverse(weight(a)), a));
@@ -130,14 +131,9 @@ pub struct InitialLoops {
     pub stats: SweepStats,
 }
 
-/// Step 3: lifts `cycles` to the surface and finds their dual contours, by a second sweep.
-pub fn lift(
-    surface: &Surface,
-    graph: &ReebGraph,
-    order: &[u32],
-    rank: &[u32],
-    cycles: &[ReebCycle],
-) -> InitialLoops {
+/// Step 3: lifts `cycles` to the surface and finds their dual contours, by a second sweep
+/// in the surface's sweep order.
+pub fn lift(surface: &Surface, graph: &ReebGraph, cycles: &[ReebCycle]) -> InitialLoops {
     let mut want_path = vec![false; graph.arcs.len()];
     let mut want_dual = vec![false; graph.arcs.len()];
     for c in cycles {
@@ -146,12 +142,7 @@ pub fn lift(
             want_path[a as usize] = true;
         }
     }
-    let (_, stats, lifting) = sweep::run(
-        surface,
-        order,
-        rank,
-        Some(Lifting::new(want_path, want_dual)),
-    );
+    let (_, stats, lifting) = sweep::run(surface, Some(Lifting::new(want_path, want_dual)));
     let lifting = lifting.expect("the sweep returns what it was given");
     let mut lifted = Vec::with_capacity(cycles.len());
     let mut dual = Vec::with_capacity(cycles.len());

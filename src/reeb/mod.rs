@@ -1,8 +1,10 @@
 //! Step 1: the Reeb graph of the height function, by a sweep over the level sets.
 //!
 //! The height of a vertex is its position along a direction; ties are broken by vertex
-//! index (simulation of simplicity), so that the piecewise-linear function is generic. The
-//! sweep consumes vertices in height order ([`height_order`]) and keeps only the current
+//! index (simulation of simplicity), so that the piecewise-linear function is generic. A
+//! surface comes numbered in that order (its local id is its sweep position: see
+//! [`crate::topology::surface`]; [`in_sweep_order`] checks it), and the sweep consumes the
+//! vertices by local id and keeps only the current
 //! level set: the edges it crosses, grouped into contours ([`sweep`]). Each change in the
 //! number of contours is a critical point and a node of the Reeb graph; the families of
 //! contours between them are its arcs.
@@ -64,26 +66,14 @@ impl ReebGraph {
     }
 }
 
-/// The heights and the sweep order of the vertices of `surface` along `direction`.
-///
-/// Returns `(order, rank)`: `order[i]` is the i-th lowest vertex and `rank[v]` its position;
-/// ties of height are broken by vertex id.
+/// Whether the local ids of `surface` are its sweep order along `direction`: heights never
+/// decrease from one id to the next. Ties keep the order of input ids (simulation of
+/// simplicity), which the extraction gives them; the sweep needs only the heights.
 ///
 /// # Complexity
-/// O(n log n) time (a parallel sort), 16 bytes per vertex.
-pub fn height_order(surface: &Surface, direction: [f64; 3]) -> (Vec<u32>, Vec<u32>) {
-    use rayon::prelude::*;
+/// O(n) time, no allocation.
+pub fn in_sweep_order(surface: &Surface, direction: [f64; 3]) -> bool {
     let height = |p: [f64; 3]| p[0] * direction[0] + p[1] * direction[1] + p[2] * direction[2];
     let points = surface.positions.points();
-    let mut keyed: Vec<(f64, u32)> = (0..points.len())
-        .into_par_iter()
-        .map(|v| (height(points.get(v)), v as u32))
-        .collect();
-    keyed.par_sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let order: Vec<u32> = keyed.iter().map(|k| k.1).collect();
-    let mut rank = vec![0u32; order.len()];
-    for (i, &v) in order.iter().enumerate() {
-        rank[v as usize] = i as u32;
-    }
-    (order, rank)
+    (1..points.len()).all(|v| height(points.get(v - 1)) <= height(points.get(v)))
 }

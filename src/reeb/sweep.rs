@@ -18,9 +18,8 @@
 //! halves are walked in step until the smaller closes, and only it is relabelled).
 //!
 //! Only the level set is held: memory follows the largest level set (a few times sqrt(n)
-//! edges on real meshes), plus where each vertex finds the edges up to it: a slot per vertex,
-//! or in local-id order (the pipeline's) a ring buffer of slots over the vertices an edge
-//! spans. Each edge's item is listed at its upper vertex; a regular vertex takes one item of
+//! edges on real meshes), plus where each vertex finds the edges up to it: a ring buffer of
+//! slots over the vertices an edge spans (a slot per vertex when the span is that wide). Each edge's item is listed at its upper vertex; a regular vertex takes one item of
 //! its lower star from its slot, the rest around it in the contour, and hands the items over
 //! to its upper star in place.
 
@@ -100,7 +99,6 @@ pub struct SweepStats {
 
 /// The sweep over one surface.
 pub struct Sweep<'a> {
-    rank: &'a [u32],
     /// The surface's rings and their offsets, as plain slices for the inner loops.
     link: &'a [u32],
     link_start: &'a [u32],
@@ -111,13 +109,11 @@ pub struct Sweep<'a> {
     /// follow through `Item::sibling`. A regular vertex needs only one of them: its lower
     /// star edges are consecutive in their contour.
     entry: Vec<u32>,
-    /// `usize::MAX` (a slot per vertex), or when the sweep runs in local-id order, one less
-    /// than a power of two above the largest difference between the ends of an edge: then
-    /// a vertex's slot is not reused before it is swept (and cleared), and `entry` is a ring
-    /// buffer that stays in cache.
+    /// One less than a power of two above the largest difference between the ends of an
+    /// edge: then a vertex's slot is not reused before it is swept (and cleared), and
+    /// `entry` is a ring buffer that stays in cache; `usize::MAX` (a slot per vertex) when
+    /// that is no smaller than the surface.
     entry_mask: usize,
-    /// Whether `rank` is the identity, so that heights compare as local ids.
-    identity: bool,
     contours: Vec<Contour>,
     free_contours: Vec<u32>,
     live: usize,
@@ -126,48 +122,37 @@ pub struct Sweep<'a> {
     lifting: Option<Lifting>,
 }
 
-/// Runs the sweep over `surface` in the order `order` (with `rank` its inverse) and returns
-/// the Reeb graph, the figures, and what `lifting` asked for.
+/// Runs the sweep over `surface` in the order of its local ids, which is its sweep order
+/// (the surfaces of [`Surface::extract_all`] and [`Surface::extract_ordered`] are numbered
+/// by height), and returns the Reeb graph, the figures, and what `lifting` asked for.
 ///
 /// # Complexity
 /// O(n) list updates for regular vertices; a merge or split costs the size of the smaller
 /// contour involved, a multiple saddle the size of the contours it touches. Memory: the
-/// level set (24 bytes an edge), plus 4 bytes per vertex (in local-id order, per vertex of
-/// the widest span from a vertex to its highest neighbour).
+/// level set (24 bytes an edge), plus 4 bytes per vertex of the widest span from a vertex
+/// to its highest neighbour.
 pub fn run(
     surface: &Surface,
-    order: &[u32],
-    rank: &[u32],
     lifting: Option<Lifting>,
 ) -> (ReebGraph, SweepStats, Option<Lifting>) {
     let (link, link_start): (&[u32], &[u32]) = (&surface.link, &surface.link_start);
-    let identity = order.iter().enumerate().all(|(i, &v)| v as usize == i);
-    let entry_mask = if identity {
-        // Edges up to w are created from its lower neighbours, all within the span below it
-        // (measured by the extraction, or else a pass over the rings).
-        let cap = (surface.edge_span() as usize + 1).next_power_of_two();
-        if cap < link_start.len() - 1 {
-            cap - 1
-        } else {
-            usize::MAX
-        }
-    } else {
-        usize::MAX
-    };
+    let n = link_start.len() - 1;
+    // Edges up to w are created from its lower neighbours, all within the span below it
+    // (measured by the extraction, or else a pass over the rings).
+    let cap = (surface.edge_span() as usize + 1).next_power_of_two();
+    let entry_mask = if cap < n { cap - 1 } else { usize::MAX };
     let slots = if entry_mask == usize::MAX {
         link_start.len() - 1
     } else {
         entry_mask + 1
     };
     let mut sweep = Sweep {
-        rank,
         link,
         link_start,
         items: Vec::new(),
         free_items: Vec::new(),
         entry: vec![0; slots],
         entry_mask,
-        identity,
         contours: Vec::new(),
         free_contours: Vec::new(),
         live: 0,
@@ -175,7 +160,7 @@ pub fn run(
         stats: SweepStats::default(),
         lifting,
     };
-    for &v in order {
+    for v in 0..n as u32 {
         sweep.step(v);
     }
     debug_assert_eq!(
@@ -376,35 +361,25 @@ impl<'a> Sweep<'a> {
     fn sweep_vertex(&mut self, v: u32) {
         let nb = self.ring(v);
         let d = nb.len();
-        let rv = if self.identity {
-            v
-        } else {
-            self.rank[v as usize]
-        };
         if d <= 64 {
             // The common case without allocation: the lower link as a bit mask; a regular
             // vertex has one run, i.e. one lower slot whose predecessor is upper.
             let mut mask = 0u64;
             let base = self.link_start[v as usize] as usize;
-            if self.identity {
-                match self.link.get(base..base + SCAN) {
-                    // Past the ring the slots are other vertices' (masked off below).
-                    Some(window) if d <= SCAN => {
-                        let mut m = 0u32;
-                        for (j, &w) in window.iter().enumerate() {
-                            m |= ((w < v) as u32) << j;
-                        }
-                        mask = m as u64;
+            // Local ids are heights: a neighbour is lower when its id is smaller.
+            match self.link.get(base..base + SCAN) {
+                // Past the ring the slots are other vertices' (masked off below).
+                Some(window) if d <= SCAN => {
+                    let mut m = 0u32;
+                    for (j, &w) in window.iter().enumerate() {
+                        m |= ((w < v) as u32) << j;
                     }
-                    _ => {
-                        for (j, &w) in nb.iter().enumerate() {
-                            mask |= ((w < v) as u64) << j;
-                        }
-                    }
+                    mask = m as u64;
                 }
-            } else {
-                for (j, &w) in nb.iter().enumerate() {
-                    mask |= ((self.rank[w as usize] < rv) as u64) << j;
+                _ => {
+                    for (j, &w) in nb.iter().enumerate() {
+                        mask |= ((w < v) as u64) << j;
+                    }
                 }
             }
             let full = if d == 64 { u64::MAX } else { (1u64 << d) - 1 };
@@ -422,7 +397,7 @@ impl<'a> Sweep<'a> {
                 return self.regular(v, low, up);
             }
         }
-        let lower: Vec<bool> = nb.iter().map(|&w| self.rank[w as usize] < rv).collect();
+        let lower: Vec<bool> = nb.iter().map(|&w| w < v).collect();
         let nlow = lower.iter().filter(|&&b| b).count();
         if nlow == 0 {
             return self.minimum(v, d);

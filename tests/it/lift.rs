@@ -76,14 +76,15 @@ fn lifted_and_dual_loops_are_a_basis_of_h1() {
             positions: shape.positions.clone().into(),
             triangles: shape.faces.clone().into(),
         };
-        let surface = Surface::extract(&mesh, &components(&mesh), 0, "t".as_ref()).unwrap();
+        let labels = components(&mesh);
         for dir in [reeb::DEFAULT_DIRECTION, [0.0, 0.0, 1.0], [0.3, -0.9, 0.1]] {
             let name = format!("{} g{} {dir:?}", shape.name, shape.genus);
-            let (order, rank) = reeb::height_order(&surface, dir);
-            let (graph, _, _) = sweep::run(&surface, &order, &rank, None);
-            let cycles = loops::cycle_basis(&graph, &rank);
+            // In the direction's sweep order, as the pipeline extracts it.
+            let surface = Surface::extract_ordered(&mesh, &labels, 0, "t".as_ref(), dir).unwrap();
+            let (graph, _, _) = sweep::run(&surface, None);
+            let cycles = loops::cycle_basis(&graph);
             assert_eq!(cycles.len(), shape.genus as usize, "{name}");
-            let initial = loops::lift(&surface, &graph, &order, &rank, &cycles);
+            let initial = loops::lift(&surface, &graph, &cycles);
             let mut rows = Vec::new();
             for (i, w) in initial.lifted.iter().chain(&initial.dual).enumerate() {
                 assert!(

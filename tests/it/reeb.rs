@@ -8,14 +8,12 @@ use hantun_gen::{GridParams, KnotParams, TorusParams};
 
 use super::util::shared_meshes;
 
-fn surface_of(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Surface {
-    let mesh = Mesh {
+fn mesh_of(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Mesh {
+    Mesh {
         polygons: triangles.len() as u64,
         positions: positions.into(),
         triangles: triangles.into(),
-    };
-    let labels = components(&mesh);
-    Surface::extract(&mesh, &labels, 0, "test".as_ref()).unwrap()
+    }
 }
 
 fn directions() -> Vec<[f64; 3]> {
@@ -27,10 +25,14 @@ fn directions() -> Vec<[f64; 3]> {
     ]
 }
 
-fn check(name: &str, s: &Surface) {
+/// Sweeps the first component of `mesh` along each direction, as the pipeline does: the
+/// surface extracted in that direction's sweep order.
+fn check(name: &str, mesh: &Mesh) {
+    let labels = components(mesh);
     for dir in directions() {
-        let (order, rank) = reeb::height_order(s, dir);
-        let (graph, stats, _) = sweep::run(s, &order, &rank, None);
+        let s = &Surface::extract_ordered(mesh, &labels, 0, name.as_ref(), dir).unwrap();
+        assert!(reeb::in_sweep_order(s, dir), "{name} along {dir:?}");
+        let (graph, stats, _) = sweep::run(s, None);
         assert_eq!(
             graph.cycle_rank(),
             s.genus() as i64,
@@ -45,7 +47,7 @@ fn check(name: &str, s: &Surface) {
                 graph.nodes[a.lo as usize].vertex,
                 graph.nodes[a.hi as usize].vertex,
             );
-            assert!(rank[lo as usize] < rank[hi as usize], "{name}: arcs go up");
+            assert!(lo < hi, "{name}: arcs go up");
         }
     }
 }
@@ -66,7 +68,7 @@ fn reeb_graph_of_generated_shapes_has_g_cycles() {
     shapes.extend(noisy);
     for s in shapes {
         let name = format!("{} g{}", s.name, s.genus);
-        check(&name, &surface_of(s.positions, s.faces));
+        check(&name, &mesh_of(s.positions, s.faces));
     }
 }
 
@@ -83,8 +85,6 @@ fn reeb_graph_of_shared_meshes_has_g_cycles() {
         "boot",
     ] {
         let mesh = hantun::input::read_mesh(&dir.join(format!("{name}.ply"))).unwrap();
-        let labels = components(&mesh);
-        let s = Surface::extract(&mesh, &labels, 0, name.as_ref()).unwrap();
-        check(name, &s);
+        check(name, &mesh);
     }
 }

@@ -195,11 +195,8 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     }
     .swap_remove(0);
     lap("components + sort + surface", f);
-    // Local ids are sweep positions.
-    // One identity array as both the order and its inverse, as `pipeline` passes it.
-    let order: Vec<u32> = (0..surface.vertex_count() as u32).collect();
-    let rank = &order;
-    let (graph, stats, _) = reeb::sweep::run(&surface, &order, rank, None);
+    // Local ids are sweep positions: the sweep walks them in order.
+    let (graph, stats, _) = reeb::sweep::run(&surface, None);
     lap("step 1: sweep (Reeb graph)", f);
     let reeb_stage = start.elapsed().as_secs_f64();
     let reeb_cpu = cpu_seconds() - cpu_start;
@@ -211,9 +208,9 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
         rayon::current_num_threads()
     );
     lap("(report)", 0.0);
-    let cycles = loops::cycle_basis(&graph, rank);
+    let cycles = loops::cycle_basis(&graph);
     lap("step 2: cycle basis", f);
-    let initial = loops::lift(&surface, &graph, &order, rank, &cycles);
+    let initial = loops::lift(&surface, &graph, &cycles);
     let saddles = initial.saddles.clone();
     lap("step 3: lift (second sweep)", f);
     println!(
@@ -264,12 +261,12 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
             .map(|f| f.iter().map(|x| x.walks.clone()).collect())
             .collect();
         let mut seeds = initial.saddles.clone();
-        seeds.extend(families.iter().flatten().filter_map(|l| {
-            l.iter()
+        seeds.extend(
+            families
+                .iter()
                 .flatten()
-                .copied()
-                .min_by_key(|&v| rank[v as usize])
-        }));
+                .filter_map(|l| l.iter().flatten().copied().min()),
+        );
         let t = hantun::tighten::tighten_families(
             &surface,
             &ann,
