@@ -155,6 +155,12 @@ fn torus_rings_pass_and_swapped_families_fail() {
     assert!(help.contains("3 verification failed"), "{help}");
 }
 
+/// `doc` as JSON without its last two characters.
+fn cut_short(doc: &serde_json::Value) -> String {
+    let text = doc.to_string();
+    text[..text.len() - 2].to_string()
+}
+
 #[test]
 fn malformed_loops_exit_2_and_name_the_loop() {
     let (s, p) = small_torus();
@@ -180,7 +186,11 @@ fn malformed_loops_exit_2_and_name_the_loop() {
                 .to_string(),
             vec!["handles[0]", "component 4", "out of range"],
         ),
-        ("{\"handles\": [".to_string(), vec!["loops.json", "line 1"]),
+        // A file cut short, in its first line.
+        (
+            cut_short(&json!({"handles": []})),
+            vec!["loops.json", "line 1"],
+        ),
         (
             json!({"handles": [], "tunnels": [{"component": 0}]}).to_string(),
             vec!["tunnels[0]", "neither `vertices` nor `cycles`"],
