@@ -13,6 +13,9 @@ use crate::error::{Element, Error, Position, Result};
 use crate::mesh::{Mesh, VertexId};
 use crate::storage::Store;
 
+/// The largest positive corner index beyond the vertices read so far: (line, face, index).
+type Forward = Option<(u64, u64, i64)>;
+
 /// Reads an OBJ file from its bytes. `path` names the file in error messages.
 pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
     let mut mesh = Mesh::new_in(store);
@@ -20,7 +23,7 @@ pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
     let mut resolved: Vec<VertexId> = Vec::with_capacity(8);
     // Faces may name vertices that come later in the file (positive indices); the largest
     // such index is checked once all vertices are known, with its line to blame.
-    let mut forward: Option<(u64, u64, i64)> = None;
+    let mut forward: Forward = None;
     let mut faces = 0u64;
     for (line_no, line) in (1u64..).zip(bytes.split(|&b| b == b'\n')) {
         let line = line.split(|&b| b == b'#').next().unwrap_or(&[]);
@@ -35,24 +38,7 @@ pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
             b"v" => {
                 let index = mesh.positions.len() as u64;
                 let bad = |reason: String| err(Element::at("vertex", index), reason);
-                let mut p = [0.0; 3];
-                for c in p.iter_mut() {
-                    let tok = tokens
-                        .next()
-                        .ok_or_else(|| bad("a vertex needs 3 coordinates".into()))?;
-                    *c = number(tok).ok_or_else(|| {
-                        bad(format!(
-                            "`{}` is not a number",
-                            String::from_utf8_lossy(tok)
-                        ))
-                    })?;
-                    if !c.is_finite() {
-                        return Err(bad(format!(
-                            "coordinate `{}` is not a finite number",
-                            String::from_utf8_lossy(tok)
-                        )));
-                    }
-                }
+                let p = vertex(tokens, &bad)?;
                 if mesh.positions.len() == u32::MAX as usize {
                     return Err(bad(
                         "more vertices than this build supports (4294967295)".into()
@@ -64,51 +50,10 @@ pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
                 let index = faces;
                 faces += 1;
                 let bad = |reason: String| err(Element::at("face", index), reason);
-                corners.clear();
-                for tok in tokens {
-                    let i = tok.split(|&b| b == b'/').next().unwrap_or(&[]);
-                    let v = std::str::from_utf8(i)
-                        .ok()
-                        .and_then(|s| s.parse::<i64>().ok())
-                        .ok_or_else(|| {
-                            bad(format!(
-                                "corner `{}` does not start with a vertex index",
-                                String::from_utf8_lossy(tok)
-                            ))
-                        })?;
-                    corners.push(v);
-                }
-                if corners.len() < 3 {
-                    return Err(bad(format!(
-                        "a face needs at least 3 corners, this one has {}",
-                        corners.len()
-                    )));
-                }
+                face_corners(tokens, &mut corners, &bad)?;
                 let known = mesh.positions.len() as i64;
-                resolved.clear();
-                for &c in &corners {
-                    let v = match c {
-                        0 => return Err(bad("corner index 0: OBJ indices start at 1".into())),
-                        c if c < 0 => {
-                            if -c > known {
-                                return Err(bad(format!(
-                                    "relative corner index {c} reaches before the first vertex ({known} vertices so far)"
-                                )));
-                            }
-                            known + c
-                        }
-                        c => {
-                            if c > u32::MAX as i64 {
-                                return Err(bad(format!("corner index {c} is out of range")));
-                            }
-                            if c > known && forward.map_or(true, |(_, _, m)| c > m) {
-                                forward = Some((line_no, index, c));
-                            }
-                            c - 1
-                        }
-                    };
-                    resolved.push(v as VertexId);
-                }
+                let at = (line_no, index);
+                resolve(&corners, known, at, &mut forward, &mut resolved, &bad)?;
                 mesh.push_polygon(&resolved);
                 if mesh.triangles.len() > u32::MAX as usize {
                     return Err(bad(
@@ -137,6 +82,99 @@ pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
         ));
     }
     Ok(mesh)
+}
+
+/// The position of a `v` line from the tokens after `v` (any after the third are ignored).
+fn vertex<'a>(
+    mut tokens: impl Iterator<Item = &'a [u8]>,
+    bad: &dyn Fn(String) -> Error,
+) -> Result<[f64; 3]> {
+    let mut p = [0.0; 3];
+    for c in p.iter_mut() {
+        let tok = tokens
+            .next()
+            .ok_or_else(|| bad("a vertex needs 3 coordinates".into()))?;
+        *c = number(tok).ok_or_else(|| {
+            bad(format!(
+                "`{}` is not a number",
+                String::from_utf8_lossy(tok)
+            ))
+        })?;
+        if !c.is_finite() {
+            return Err(bad(format!(
+                "coordinate `{}` is not a finite number",
+                String::from_utf8_lossy(tok)
+            )));
+        }
+    }
+    Ok(p)
+}
+
+/// The vertex indices of an `f` line's corners, as written, into `corners`.
+fn face_corners<'a>(
+    tokens: impl Iterator<Item = &'a [u8]>,
+    corners: &mut Vec<i64>,
+    bad: &dyn Fn(String) -> Error,
+) -> Result<()> {
+    corners.clear();
+    for tok in tokens {
+        let i = tok.split(|&b| b == b'/').next().unwrap_or(&[]);
+        let v = std::str::from_utf8(i)
+            .ok()
+            .and_then(|s| s.parse::<i64>().ok())
+            .ok_or_else(|| {
+                bad(format!(
+                    "corner `{}` does not start with a vertex index",
+                    String::from_utf8_lossy(tok)
+                ))
+            })?;
+        corners.push(v);
+    }
+    if corners.len() < 3 {
+        return Err(bad(format!(
+            "a face needs at least 3 corners, this one has {}",
+            corners.len()
+        )));
+    }
+    Ok(())
+}
+
+/// The corners as 0-based vertex ids into `resolved`, `known` vertices read so far: negative
+/// indices count back from the latest; a positive one beyond `known` is recorded in
+/// `forward` (with `at`, the line and the face) when it is the largest so far.
+fn resolve(
+    corners: &[i64],
+    known: i64,
+    at: (u64, u64),
+    forward: &mut Forward,
+    resolved: &mut Vec<VertexId>,
+    bad: &dyn Fn(String) -> Error,
+) -> Result<()> {
+    resolved.clear();
+    for &c in corners {
+        let v = match c {
+            0 => return Err(bad("corner index 0: OBJ indices start at 1".into())),
+            c if c < 0 => {
+                if -c > known {
+                    return Err(bad(format!(
+                        "relative corner index {c} reaches before the first vertex ({known} vertices so far)"
+                    )));
+                }
+                known + c
+            }
+            c => {
+                if c > u32::MAX as i64 {
+                    return Err(bad(format!("corner index {c} is out of range")));
+                }
+                if c > known && forward.map_or(true, |(_, _, m)| c > m) {
+                    *forward = Some((at.0, at.1, c));
+                }
+                c - 1
+            }
+        };
+        resolved.push(v as VertexId);
+    }
+    Ok(())
 }
 
 fn number(tok: &[u8]) -> Option<f64> {
