@@ -3,8 +3,8 @@
 //!
 //! [`crate::pipeline`] computes the loops of a mesh; around it, `hantun loops` reads the file
 //! within a memory budget, optionally welds the mesh, checks it for self-intersections
-//! (warning, refusing or skipping, [`SelfIntersections`]), blames a failure of the linking
-//! forms on them, and gathers the warnings of each step into the loops file. Those steps
+//! (warning, refusing or skipping, [`SelfIntersections`]: [`find_self_intersections`]),
+//! blames a failure of the linking forms on them ([`blame_self_intersections`]), and gathers the warnings of each step into the loops file. Those steps
 //! live here, so that the command line, the Python binding and any other caller of the
 //! library take the same ones in the same order and write the same document, warnings
 //! included. The callers only parse their options into an [`Options`] and present the
@@ -20,13 +20,11 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::input::{self, Format};
 use crate::mesh::{CompactMesh, Mesh};
-use crate::pipeline::{self, LoopOptions, SelfIntersectionFound};
+use crate::pipeline::{self, LoopOptions};
 use crate::progress::{Observer, Phase};
 use crate::schema::LoopsFile;
 use crate::storage::{budget, Store};
 use crate::topology;
-
-pub use crate::pipeline::SelfIntersections;
 
 /// Every policy of `hantun loops`: what to read, how to compute, within what resources.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -81,6 +79,107 @@ impl Options {
                 .install(f),
             None => f(),
         }
+    }
+}
+
+/// What to do when the mesh's triangles intersect each other ([`find_self_intersections`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SelfIntersections {
+    /// Go on, with a warning for the loops file.
+    #[default]
+    Warn,
+    /// Refuse the mesh with an input error.
+    Error,
+    /// Do not look.
+    Ignore,
+}
+
+/// What [`find_self_intersections`] found: enough to warn, and to blame the input when the
+/// linking forms fail later ([`blame_self_intersections`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SelfIntersectionFound {
+    /// The number of intersecting pairs of triangles.
+    pub pairs: u64,
+    /// The first pair (`first[0] < first[1]`).
+    pub first: [u64; 2],
+    /// What the pair's indices count: `face` (a pure triangle mesh) or `triangle`.
+    pub what: &'static str,
+    /// The warning for the loops file, naming `path`, the first pair and the count.
+    pub warning: String,
+}
+
+/// The self-intersection check of `hantun loops`, before anything is computed (the pipeline
+/// does not look: a mesh that intersects itself is still a surface to it):
+/// `Ok(Some(found))` when the mesh intersects itself and the policy is `Warn`.
+///
+/// # Errors
+/// Under [`SelfIntersections::Error`], an input error naming the first pair.
+pub fn find_self_intersections(
+    path: &Path,
+    mesh: &CompactMesh,
+    policy: SelfIntersections,
+) -> Result<Option<SelfIntersectionFound>> {
+    if policy == SelfIntersections::Ignore {
+        return Ok(None);
+    }
+    let x = topology::intersect::self_intersections_of(
+        mesh.positions.points(),
+        &mesh.triangles,
+        mesh.positions.store(),
+    );
+    let (Some([a, b]), Some(shared)) = (x.first_pair, x.first_pair_shared_vertices) else {
+        return Ok(None);
+    };
+    let what = if mesh.polygons != mesh.triangles.len() as u64 {
+        "triangle"
+    } else {
+        "face"
+    };
+    let reason = format!(
+        "intersects {what} {b} ({}): the surface is not embedded, so its handle and tunnel loops are not defined ({} intersecting pairs of triangles in all)",
+        topology::intersect::describe_shared(shared),
+        x.pairs
+    );
+    if policy == SelfIntersections::Error {
+        return Err(Error::input(
+            path,
+            crate::error::Element::at(what, a as u64),
+            crate::error::Position::Unknown,
+            format!("{reason}; --self-intersections warn goes on anyway"),
+        ));
+    }
+    Ok(Some(SelfIntersectionFound {
+        pairs: x.pairs,
+        first: [a as u64, b as u64],
+        what,
+        warning: format!("{}: {what} {a} {reason}", path.display()),
+    }))
+}
+
+/// The input's fault, not ours, when the linking forms fail ([`Error::Forms`]) on a mesh that
+/// intersects itself: [`Error::SelfIntersecting`] (bad input). Unchecked (`Ignore`), the
+/// message says how to check; every other error is returned as it is.
+pub fn blame_self_intersections(
+    e: Error,
+    path: &Path,
+    found: Option<&SelfIntersectionFound>,
+    policy: SelfIntersections,
+) -> Error {
+    match (e, found) {
+        (Error::Forms(detail), Some(x)) => Error::SelfIntersecting {
+            path: path.to_path_buf(),
+            pairs: x.pairs,
+            first: x.first,
+            what: x.what,
+            detail,
+        },
+        (Error::Forms(detail), None) if policy == SelfIntersections::Ignore => {
+            Error::Forms(format!(
+                "{detail} (the mesh was not checked for self-intersections, which cause this: `hantun info {}` checks it)",
+                path.display()
+            ))
+        }
+        (e, _) => e,
     }
 }
 
@@ -152,7 +251,7 @@ pub fn prepare(
         0
     };
     let policy = options.self_intersections;
-    let intersecting = pipeline::find_self_intersections(path, &mesh, policy)?;
+    let intersecting = find_self_intersections(path, &mesh, policy)?;
     Ok(Prepared {
         path: path.to_path_buf(),
         mesh,
@@ -185,9 +284,7 @@ impl Prepared {
         keep_mesh: bool,
     ) -> Result<Found> {
         let path = self.path.as_path();
-        let blame = |e| {
-            pipeline::blame_self_intersections(e, path, self.intersecting.as_ref(), self.policy)
-        };
+        let blame = |e| blame_self_intersections(e, path, self.intersecting.as_ref(), self.policy);
         let (mut loops, mesh) = if keep_mesh {
             let mesh = self.mesh.into_mesh();
             let loops = pipeline::find_loops_observed(&mesh, path, &options.loops, observer)
