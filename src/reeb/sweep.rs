@@ -602,72 +602,91 @@ impl<'a> Sweep<'a> {
             pieces.push(f);
         }
         // The new contours, each with an item of it (an upper star edge of v).
-        let mut new: Vec<(u32, u32)> = Vec::new();
-        if merge {
-            for i in 0..k {
-                if old[i] != keep {
-                    // The rest of contour old[i] runs from end_i to start_i.
-                    let mut it = ends[i];
-                    loop {
-                        self.items[it as usize].contour = keep;
-                        if it == starts[i] {
-                            break;
-                        }
-                        it = self.items[it as usize].next;
-                    }
-                    self.free_contours.push(old[i]);
-                }
-            }
-            self.contours[keep as usize].size = total - removed + added;
-            new.push((keep, pieces[0]));
+        let size = total - removed + added;
+        let new = if merge {
+            self.merge_into(keep, &old, &starts, &ends, size);
+            vec![(keep, pieces[0])]
         } else if k == 2 {
-            // One contour, two runs: it splits. Walk both halves in step; relabel the smaller.
-            let (mut a, mut b) = (pieces[0], pieces[1]);
-            let mut n = 1u32;
-            let smaller = loop {
-                a = self.items[a as usize].next;
-                b = self.items[b as usize].next;
-                if a == pieces[0] {
-                    break 0;
-                }
-                if b == pieces[1] {
-                    break 1;
-                }
-                n += 1;
-            };
-            let fresh = self.alloc_contour(NIL, n);
-            self.relabel_cycle(pieces[smaller], fresh);
-            let other = pieces[1 - smaller];
-            if self.items[other as usize].contour == fresh {
-                // Both pieces in one cycle: no split after all (cannot happen on an
-                // orientable surface; kept so that a bad input cannot corrupt the labels).
-                self.free_contours.push(keep);
-                new.push((fresh, pieces[smaller]));
-            } else {
-                self.contours[keep as usize].size = total - removed + added - n;
-                new.push((fresh, pieces[smaller]));
-                new.push((keep, other));
-            }
+            self.split(keep, &pieces, size)
         } else {
-            // A multiple saddle whose runs share contours: walk every new cycle.
-            for &c in &distinct {
-                self.free_contours.push(c);
-            }
-            for &p in &pieces {
-                if self.items[p as usize].contour != NIL {
-                    continue;
-                }
-                let c = self.alloc_contour(NIL, 0);
-                let n = self.relabel_cycle(p, c);
-                self.contours[c as usize].size = n;
-                new.push((c, p));
-            }
-        }
+            self.relabel_pieces(&distinct, &pieces)
+        };
         for (c, item) in new {
             let arc = self.open_arc(node);
             self.contours[c as usize].arc = arc;
             self.start_arc(v, arc, item);
         }
+    }
+
+    /// A merge at a saddle: every lower run was in a contour of its own, and all of them
+    /// become `keep` (the largest), of `size` crossed edges.
+    fn merge_into(&mut self, keep: u32, old: &[u32], starts: &[u32], ends: &[u32], size: u32) {
+        for i in 0..old.len() {
+            if old[i] != keep {
+                // The rest of contour old[i] runs from end_i to start_i.
+                let mut it = ends[i];
+                loop {
+                    self.items[it as usize].contour = keep;
+                    if it == starts[i] {
+                        break;
+                    }
+                    it = self.items[it as usize].next;
+                }
+                self.free_contours.push(old[i]);
+            }
+        }
+        self.contours[keep as usize].size = size;
+    }
+
+    /// A split at a saddle: one contour `keep`, two runs, and `size` crossed edges after it.
+    /// Both halves are walked in step from the upper `pieces`, and the smaller is relabelled;
+    /// returns the new contours, each with an item of it.
+    fn split(&mut self, keep: u32, pieces: &[u32], size: u32) -> Vec<(u32, u32)> {
+        let (mut a, mut b) = (pieces[0], pieces[1]);
+        let mut n = 1u32;
+        let smaller = loop {
+            a = self.items[a as usize].next;
+            b = self.items[b as usize].next;
+            if a == pieces[0] {
+                break 0;
+            }
+            if b == pieces[1] {
+                break 1;
+            }
+            n += 1;
+        };
+        let fresh = self.alloc_contour(NIL, n);
+        self.relabel_cycle(pieces[smaller], fresh);
+        let other = pieces[1 - smaller];
+        if self.items[other as usize].contour == fresh {
+            // Both pieces in one cycle: no split after all (cannot happen on an
+            // orientable surface; kept so that a bad input cannot corrupt the labels).
+            self.free_contours.push(keep);
+            vec![(fresh, pieces[smaller])]
+        } else {
+            self.contours[keep as usize].size = size - n;
+            vec![(fresh, pieces[smaller]), (keep, other)]
+        }
+    }
+
+    /// A multiple saddle whose runs share contours: the `distinct` contours below are freed
+    /// and every new cycle through the upper `pieces` is walked and labelled; returns them,
+    /// each with an item of it.
+    fn relabel_pieces(&mut self, distinct: &[u32], pieces: &[u32]) -> Vec<(u32, u32)> {
+        for &c in distinct {
+            self.free_contours.push(c);
+        }
+        let mut new = Vec::new();
+        for &p in pieces {
+            if self.items[p as usize].contour != NIL {
+                continue;
+            }
+            let c = self.alloc_contour(NIL, 0);
+            let n = self.relabel_cycle(p, c);
+            self.contours[c as usize].size = n;
+            new.push((c, p));
+        }
+        new
     }
 
     /// Arc `arc` ends at critical vertex `v`; `star_item` is an edge of `v` in its contour.
