@@ -54,120 +54,6 @@ pub fn direction(options: &LoopOptions) -> Result<[f64; 3]> {
     Ok(d.map(|c| c / n))
 }
 
-/// What to do when the mesh's triangles intersect each other ([`check_self_intersections`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum SelfIntersections {
-    /// Go on, with a warning for the loops file.
-    #[default]
-    Warn,
-    /// Refuse the mesh with an input error.
-    Error,
-    /// Do not look.
-    Ignore,
-}
-
-/// What [`find_self_intersections`] found: enough to warn, and to blame the input when the
-/// linking forms fail later ([`blame_self_intersections`]).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct SelfIntersectionFound {
-    /// The number of intersecting pairs of triangles.
-    pub pairs: u64,
-    /// The first pair (`first[0] < first[1]`).
-    pub first: [u64; 2],
-    /// What the pair's indices count: `face` (a pure triangle mesh) or `triangle`.
-    pub what: &'static str,
-    /// The warning for the loops file, naming `path`, the first pair and the count.
-    pub warning: String,
-}
-
-/// The self-intersection check of `hantun loops`, before anything is computed:
-/// `Ok(Some(found))` when the mesh intersects itself and the policy is `Warn`.
-///
-/// # Errors
-/// Under [`SelfIntersections::Error`], an input error naming the first pair.
-pub fn find_self_intersections(
-    path: &Path,
-    mesh: &CompactMesh,
-    policy: SelfIntersections,
-) -> Result<Option<SelfIntersectionFound>> {
-    if policy == SelfIntersections::Ignore {
-        return Ok(None);
-    }
-    let x = topology::intersect::self_intersections_of(
-        mesh.positions.points(),
-        &mesh.triangles,
-        mesh.positions.store(),
-    );
-    let (Some([a, b]), Some(shared)) = (x.first_pair, x.first_pair_shared_vertices) else {
-        return Ok(None);
-    };
-    let what = if mesh.polygons != mesh.triangles.len() as u64 {
-        "triangle"
-    } else {
-        "face"
-    };
-    let reason = format!(
-        "intersects {what} {b} ({}): the surface is not embedded, so its handle and tunnel loops are not defined ({} intersecting pairs of triangles in all)",
-        topology::intersect::describe_shared(shared),
-        x.pairs
-    );
-    if policy == SelfIntersections::Error {
-        return Err(Error::input(
-            path,
-            crate::error::Element::at(what, a as u64),
-            crate::error::Position::Unknown,
-            format!("{reason}; --self-intersections warn goes on anyway"),
-        ));
-    }
-    Ok(Some(SelfIntersectionFound {
-        pairs: x.pairs,
-        first: [a as u64, b as u64],
-        what,
-        warning: format!("{}: {what} {a} {reason}", path.display()),
-    }))
-}
-
-/// [`find_self_intersections`] with only the warning: `Ok(Some(warning))` when the mesh
-/// intersects itself and the policy is `Warn` (the warning names `path`, the first pair of
-/// faces and the number of pairs).
-///
-/// # Errors
-/// Under [`SelfIntersections::Error`], an input error naming the first pair.
-pub fn check_self_intersections(
-    path: &Path,
-    mesh: &CompactMesh,
-    policy: SelfIntersections,
-) -> Result<Option<String>> {
-    Ok(find_self_intersections(path, mesh, policy)?.map(|f| f.warning))
-}
-
-/// The input's fault, not ours, when the linking forms fail ([`Error::Forms`]) on a mesh that
-/// intersects itself: [`Error::SelfIntersecting`] (bad input). Unchecked (`Ignore`), the
-/// message says how to check; every other error is returned as it is.
-pub fn blame_self_intersections(
-    e: Error,
-    path: &Path,
-    found: Option<&SelfIntersectionFound>,
-    policy: SelfIntersections,
-) -> Error {
-    match (e, found) {
-        (Error::Forms(detail), Some(x)) => Error::SelfIntersecting {
-            path: path.to_path_buf(),
-            pairs: x.pairs,
-            first: x.first,
-            what: x.what,
-            detail,
-        },
-        (Error::Forms(detail), None) if policy == SelfIntersections::Ignore => {
-            Error::Forms(format!(
-                "{detail} (the mesh was not checked for self-intersections, which cause this: `hantun info {}` checks it)",
-                path.display()
-            ))
-        }
-        (e, _) => e,
-    }
-}
-
 /// The loops of one component, in local ids, with its report.
 struct ComponentLoops {
     report: ComponentReport,
@@ -493,13 +379,9 @@ fn component_loops(
         max_level_set: 0,
         tighten_rounds: 0,
     };
-    // Local ids are sweep positions (Surface::extract_ordered): the order is the identity.
-    let identity: Array<u32> = surface
-        .store()
-        .from_fn(surface.vertex_count(), |i| i as u32);
-    debug_assert!(reeb::height_order(&surface, dir).0[..] == identity[..]);
-    let (order, rank) = (&identity[..], &identity[..]);
-    let (graph, stats, _) = sweep::run(&surface, order, rank, None);
+    // Local ids are sweep positions (Surface::extract_all): the sweep walks them in order.
+    debug_assert!(reeb::in_sweep_order(&surface, dir));
+    let (graph, stats, _) = sweep::run(&surface, None);
     observer.advance(faces);
     report.reeb_nodes = graph.nodes.len() as u64;
     report.reeb_arcs = graph.arcs.len() as u64;
@@ -520,11 +402,10 @@ fn component_loops(
     }
     surface.store().check()?;
     observer.begin(Phase::Lift, faces);
-    let cycles = loops::cycle_basis(&graph, rank);
-    let initial = loops::lift(&surface, &graph, order, rank, &cycles);
-    // The sweep order is the identity from here on (rank[v] = v): nothing of the mesh's
-    // size is kept beyond the surface.
-    drop((identity, cycles, graph));
+    let cycles = loops::cycle_basis(&graph);
+    let initial = loops::lift(&surface, &graph, &cycles);
+    // Nothing of the mesh's size is kept beyond the surface.
+    drop((cycles, graph));
     observer.advance(faces);
     surface.store().check()?;
     observer.begin(Phase::Link, 2 * genus as u64);

@@ -18,9 +18,8 @@
 //! halves are walked in step until the smaller closes, and only it is relabelled).
 //!
 //! Only the level set is held: memory follows the largest level set (a few times sqrt(n)
-//! edges on real meshes), plus where each vertex finds the edges up to it: a slot per vertex,
-//! or in local-id order (the pipeline's) a ring buffer of slots over the vertices an edge
-//! spans. Each edge's item is listed at its upper vertex; a regular vertex takes one item of
+//! edges on real meshes), plus where each vertex finds the edges up to it: a ring buffer of
+//! slots over the vertices an edge spans (a slot per vertex when the span is that wide). Each edge's item is listed at its upper vertex; a regular vertex takes one item of
 //! its lower star from its slot, the rest around it in the contour, and hands the items over
 //! to its upper star in place.
 
@@ -100,7 +99,6 @@ pub struct SweepStats {
 
 /// The sweep over one surface.
 pub struct Sweep<'a> {
-    rank: &'a [u32],
     /// The surface's rings and their offsets, as plain slices for the inner loops.
     link: &'a [u32],
     link_start: &'a [u32],
@@ -111,13 +109,11 @@ pub struct Sweep<'a> {
     /// follow through `Item::sibling`. A regular vertex needs only one of them: its lower
     /// star edges are consecutive in their contour.
     entry: Vec<u32>,
-    /// `usize::MAX` (a slot per vertex), or when the sweep runs in local-id order, one less
-    /// than a power of two above the largest difference between the ends of an edge: then
-    /// a vertex's slot is not reused before it is swept (and cleared), and `entry` is a ring
-    /// buffer that stays in cache.
+    /// One less than a power of two above the largest difference between the ends of an
+    /// edge: then a vertex's slot is not reused before it is swept (and cleared), and
+    /// `entry` is a ring buffer that stays in cache; `usize::MAX` (a slot per vertex) when
+    /// that is no smaller than the surface.
     entry_mask: usize,
-    /// Whether `rank` is the identity, so that heights compare as local ids.
-    identity: bool,
     contours: Vec<Contour>,
     free_contours: Vec<u32>,
     live: usize,
@@ -126,48 +122,37 @@ pub struct Sweep<'a> {
     lifting: Option<Lifting>,
 }
 
-/// Runs the sweep over `surface` in the order `order` (with `rank` its inverse) and returns
-/// the Reeb graph, the figures, and what `lifting` asked for.
+/// Runs the sweep over `surface` in the order of its local ids, which is its sweep order
+/// (the surfaces of [`Surface::extract_all`] and [`Surface::extract_ordered`] are numbered
+/// by height), and returns the Reeb graph, the figures, and what `lifting` asked for.
 ///
 /// # Complexity
 /// O(n) list updates for regular vertices; a merge or split costs the size of the smaller
 /// contour involved, a multiple saddle the size of the contours it touches. Memory: the
-/// level set (24 bytes an edge), plus 4 bytes per vertex (in local-id order, per vertex of
-/// the widest span from a vertex to its highest neighbour).
+/// level set (24 bytes an edge), plus 4 bytes per vertex of the widest span from a vertex
+/// to its highest neighbour.
 pub fn run(
     surface: &Surface,
-    order: &[u32],
-    rank: &[u32],
     lifting: Option<Lifting>,
 ) -> (ReebGraph, SweepStats, Option<Lifting>) {
     let (link, link_start): (&[u32], &[u32]) = (&surface.link, &surface.link_start);
-    let identity = order.iter().enumerate().all(|(i, &v)| v as usize == i);
-    let entry_mask = if identity {
-        // Edges up to w are created from its lower neighbours, all within the span below it
-        // (measured by the extraction, or else a pass over the rings).
-        let cap = (surface.edge_span() as usize + 1).next_power_of_two();
-        if cap < link_start.len() - 1 {
-            cap - 1
-        } else {
-            usize::MAX
-        }
-    } else {
-        usize::MAX
-    };
+    let n = link_start.len() - 1;
+    // Edges up to w are created from its lower neighbours, all within the span below it
+    // (measured by the extraction, or else a pass over the rings).
+    let cap = (surface.edge_span() as usize + 1).next_power_of_two();
+    let entry_mask = if cap < n { cap - 1 } else { usize::MAX };
     let slots = if entry_mask == usize::MAX {
         link_start.len() - 1
     } else {
         entry_mask + 1
     };
     let mut sweep = Sweep {
-        rank,
         link,
         link_start,
         items: Vec::new(),
         free_items: Vec::new(),
         entry: vec![0; slots],
         entry_mask,
-        identity,
         contours: Vec::new(),
         free_contours: Vec::new(),
         live: 0,
@@ -175,7 +160,7 @@ pub fn run(
         stats: SweepStats::default(),
         lifting,
     };
-    for &v in order {
+    for v in 0..n as u32 {
         sweep.step(v);
     }
     debug_assert_eq!(
@@ -376,35 +361,25 @@ impl<'a> Sweep<'a> {
     fn sweep_vertex(&mut self, v: u32) {
         let nb = self.ring(v);
         let d = nb.len();
-        let rv = if self.identity {
-            v
-        } else {
-            self.rank[v as usize]
-        };
         if d <= 64 {
             // The common case without allocation: the lower link as a bit mask; a regular
             // vertex has one run, i.e. one lower slot whose predecessor is upper.
             let mut mask = 0u64;
             let base = self.link_start[v as usize] as usize;
-            if self.identity {
-                match self.link.get(base..base + SCAN) {
-                    // Past the ring the slots are other vertices' (masked off below).
-                    Some(window) if d <= SCAN => {
-                        let mut m = 0u32;
-                        for (j, &w) in window.iter().enumerate() {
-                            m |= ((w < v) as u32) << j;
-                        }
-                        mask = m as u64;
+            // Local ids are heights: a neighbour is lower when its id is smaller.
+            match self.link.get(base..base + SCAN) {
+                // Past the ring the slots are other vertices' (masked off below).
+                Some(window) if d <= SCAN => {
+                    let mut m = 0u32;
+                    for (j, &w) in window.iter().enumerate() {
+                        m |= ((w < v) as u32) << j;
                     }
-                    _ => {
-                        for (j, &w) in nb.iter().enumerate() {
-                            mask |= ((w < v) as u64) << j;
-                        }
-                    }
+                    mask = m as u64;
                 }
-            } else {
-                for (j, &w) in nb.iter().enumerate() {
-                    mask |= ((self.rank[w as usize] < rv) as u64) << j;
+                _ => {
+                    for (j, &w) in nb.iter().enumerate() {
+                        mask |= ((w < v) as u64) << j;
+                    }
                 }
             }
             let full = if d == 64 { u64::MAX } else { (1u64 << d) - 1 };
@@ -422,7 +397,7 @@ impl<'a> Sweep<'a> {
                 return self.regular(v, low, up);
             }
         }
-        let lower: Vec<bool> = nb.iter().map(|&w| self.rank[w as usize] < rv).collect();
+        let lower: Vec<bool> = nb.iter().map(|&w| w < v).collect();
         let nlow = lower.iter().filter(|&&b| b).count();
         if nlow == 0 {
             return self.minimum(v, d);
@@ -627,72 +602,91 @@ impl<'a> Sweep<'a> {
             pieces.push(f);
         }
         // The new contours, each with an item of it (an upper star edge of v).
-        let mut new: Vec<(u32, u32)> = Vec::new();
-        if merge {
-            for i in 0..k {
-                if old[i] != keep {
-                    // The rest of contour old[i] runs from end_i to start_i.
-                    let mut it = ends[i];
-                    loop {
-                        self.items[it as usize].contour = keep;
-                        if it == starts[i] {
-                            break;
-                        }
-                        it = self.items[it as usize].next;
-                    }
-                    self.free_contours.push(old[i]);
-                }
-            }
-            self.contours[keep as usize].size = total - removed + added;
-            new.push((keep, pieces[0]));
+        let size = total - removed + added;
+        let new = if merge {
+            self.merge_into(keep, &old, &starts, &ends, size);
+            vec![(keep, pieces[0])]
         } else if k == 2 {
-            // One contour, two runs: it splits. Walk both halves in step; relabel the smaller.
-            let (mut a, mut b) = (pieces[0], pieces[1]);
-            let mut n = 1u32;
-            let smaller = loop {
-                a = self.items[a as usize].next;
-                b = self.items[b as usize].next;
-                if a == pieces[0] {
-                    break 0;
-                }
-                if b == pieces[1] {
-                    break 1;
-                }
-                n += 1;
-            };
-            let fresh = self.alloc_contour(NIL, n);
-            self.relabel_cycle(pieces[smaller], fresh);
-            let other = pieces[1 - smaller];
-            if self.items[other as usize].contour == fresh {
-                // Both pieces in one cycle: no split after all (cannot happen on an
-                // orientable surface; kept so that a bad input cannot corrupt the labels).
-                self.free_contours.push(keep);
-                new.push((fresh, pieces[smaller]));
-            } else {
-                self.contours[keep as usize].size = total - removed + added - n;
-                new.push((fresh, pieces[smaller]));
-                new.push((keep, other));
-            }
+            self.split(keep, &pieces, size)
         } else {
-            // A multiple saddle whose runs share contours: walk every new cycle.
-            for &c in &distinct {
-                self.free_contours.push(c);
-            }
-            for &p in &pieces {
-                if self.items[p as usize].contour != NIL {
-                    continue;
-                }
-                let c = self.alloc_contour(NIL, 0);
-                let n = self.relabel_cycle(p, c);
-                self.contours[c as usize].size = n;
-                new.push((c, p));
-            }
-        }
+            self.relabel_pieces(&distinct, &pieces)
+        };
         for (c, item) in new {
             let arc = self.open_arc(node);
             self.contours[c as usize].arc = arc;
             self.start_arc(v, arc, item);
         }
+    }
+
+    /// A merge at a saddle: every lower run was in a contour of its own, and all of them
+    /// become `keep` (the largest), of `size` crossed edges.
+    fn merge_into(&mut self, keep: u32, old: &[u32], starts: &[u32], ends: &[u32], size: u32) {
+        for i in 0..old.len() {
+            if old[i] != keep {
+                // The rest of contour old[i] runs from end_i to start_i.
+                let mut it = ends[i];
+                loop {
+                    self.items[it as usize].contour = keep;
+                    if it == starts[i] {
+                        break;
+                    }
+                    it = self.items[it as usize].next;
+                }
+                self.free_contours.push(old[i]);
+            }
+        }
+        self.contours[keep as usize].size = size;
+    }
+
+    /// A split at a saddle: one contour `keep`, two runs, and `size` crossed edges after it.
+    /// Both halves are walked in step from the upper `pieces`, and the smaller is relabelled;
+    /// returns the new contours, each with an item of it.
+    fn split(&mut self, keep: u32, pieces: &[u32], size: u32) -> Vec<(u32, u32)> {
+        let (mut a, mut b) = (pieces[0], pieces[1]);
+        let mut n = 1u32;
+        let smaller = loop {
+            a = self.items[a as usize].next;
+            b = self.items[b as usize].next;
+            if a == pieces[0] {
+                break 0;
+            }
+            if b == pieces[1] {
+                break 1;
+            }
+            n += 1;
+        };
+        let fresh = self.alloc_contour(NIL, n);
+        self.relabel_cycle(pieces[smaller], fresh);
+        let other = pieces[1 - smaller];
+        if self.items[other as usize].contour == fresh {
+            // Both pieces in one cycle: no split after all (cannot happen on an
+            // orientable surface; kept so that a bad input cannot corrupt the labels).
+            self.free_contours.push(keep);
+            vec![(fresh, pieces[smaller])]
+        } else {
+            self.contours[keep as usize].size = size - n;
+            vec![(fresh, pieces[smaller]), (keep, other)]
+        }
+    }
+
+    /// A multiple saddle whose runs share contours: the `distinct` contours below are freed
+    /// and every new cycle through the upper `pieces` is walked and labelled; returns them,
+    /// each with an item of it.
+    fn relabel_pieces(&mut self, distinct: &[u32], pieces: &[u32]) -> Vec<(u32, u32)> {
+        for &c in distinct {
+            self.free_contours.push(c);
+        }
+        let mut new = Vec::new();
+        for &p in pieces {
+            if self.items[p as usize].contour != NIL {
+                continue;
+            }
+            let c = self.alloc_contour(NIL, 0);
+            let n = self.relabel_cycle(p, c);
+            self.contours[c as usize].size = n;
+            new.push((c, p));
+        }
+        new
     }
 
     /// Arc `arc` ends at critical vertex `v`; `star_item` is an edge of `v` in its contour.
