@@ -530,14 +530,10 @@ fn component_loops(
     observer.begin(Phase::Link, 2 * genus as u64);
     let saddles = initial.saddles;
     let basis: Vec<Vec<u32>> = initial.lifted.into_iter().chain(initial.dual).collect();
-    // Linking memory beside the store's tables (crossings, edge table; spilled in a bounded
-    // run): the basis and the blocks' copies of it, about 8 bytes a walk edge, and 8 MiB for
-    // the grid at the peak, within the store's working memory (measured on the 1M lattice:
-    // the link phase's peak anonymous memory is the same in one call as in blocks). Past
-    // that the basis is cut in blocks, whose cost grows with their number (issue 20).
-    let max_edges = surface.store().working_memory().map_or(usize::MAX, |b| {
-        (b.saturating_sub(8 << 20) / 8).max(1 << 12) as usize
-    });
+    // One linking pass whatever the budget: its grid is cut in strips that follow the
+    // store's working memory (`crossings::strip_records`), so a budget costs strips, not
+    // pairs of blocks of the basis (whose cost grew with their number, issue 20).
+    let max_edges = usize::MAX;
     let classified = classify::classify_bounded(
         surface.positions.points(),
         crate::linking::Faces::Rings {

@@ -49,12 +49,33 @@ const DEPTH_TOLERANCE: f64 = 1e-12;
 /// Budget for the per-chunk count matrices, in bytes.
 const ACCUMULATOR_BUDGET: usize = 256 << 20;
 
-/// The grid records held at once: a strip of columns is cut at about this many (with their
-/// segments, about 4 MiB on the 1M-triangle genus-176 lattice: 12 bytes a record, 56 a
-/// segment, about 3.5 records a segment). Measured there against `1 << 18`: 3 MiB less at
-/// the linking step's peak for 1-10% more of its time (each strip makes its chunks' points
-/// again); `1 << 17` cost 15-20%.
+/// The grid records held at once without a memory budget: a strip of columns is cut at
+/// about this many (with their segments, about 4 MiB on the 1M-triangle genus-176 lattice:
+/// 12 bytes a record, 56 a segment, about 3.5 records a segment). Measured there against
+/// `1 << 18`: 3 MiB less at the linking step's peak for 1-10% more of its time (each strip
+/// makes its chunks' points again); `1 << 17` cost 15-20%.
 const STRIP_RECORDS: u64 = 3 << 16;
+
+/// The fewest grid records a strip is cut at, whatever the budget: below it the strips'
+/// fixed costs (a pass over every chunk's x range, the chunks that reach several strips made
+/// again in each) outgrow the records' memory (about 128 KiB here).
+const MIN_STRIP_RECORDS: u64 = 1 << 12;
+
+/// The memory a strip holds per grid record: the record (12 bytes), its share of the
+/// segments (56 bytes each, about 3.5 records a segment) and of the cell list (12 bytes a
+/// cell of both families), rounded up.
+pub(super) const STRIP_BYTES_PER_RECORD: u64 = 32;
+
+/// The grid records of one strip for a stage's working memory `working` (`None`: no bound):
+/// a strip takes at most a quarter of it, the rest being for the sums and the curves' chunk
+/// lists, and never more than [`STRIP_RECORDS`], so that a budget only ever narrows the
+/// strips. The strips add up to the same sums however they are cut: the cost of a budget is
+/// the number of strips, which grows as the budget shrinks, not with the number of curves.
+pub(super) fn strip_records(working: Option<u64>) -> u64 {
+    working.map_or(STRIP_RECORDS, |w| {
+        (w / 4 / STRIP_BYTES_PER_RECORD).clamp(MIN_STRIP_RECORDS, STRIP_RECORDS)
+    })
+}
 
 /// Counts of the work done by one call, for reports and benchmarks.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -354,18 +375,16 @@ fn perturbed_sign(o: i128, a: Pt, b: Pt, shift: i64) -> i64 {
 /// over the surface, and grows with the square of the number of curves running on top of
 /// each other in projection. Memory, beyond the input (which is read point by point, never
 /// copied): 40 bytes per chunk of 64 input points, and for one strip of columns at a time
-/// (about 2^18 grid records) 12 bytes per record and 56 bytes per segment (about three
-/// records each): about 8 MiB; and `17 rows cols` bytes per chunk of cells, the chunk count
+/// (at most about 2^18 grid records, fewer under a memory budget) 12 bytes per record and
+/// 56 bytes per segment (about three records each): about 8 MiB at most; and `17 rows cols` bytes per chunk of cells, the chunk count
 /// chosen to keep these matrices within 256 MiB. Every input point is read about six times
 /// (the snapped points are made again rather than held: 24 bytes each); on the 1M-triangle
 /// lattice's basis (1.04M crossings) that is 1.8 times the time of holding them, for half
 /// the linking step's memory.
-pub(super) fn crossing_sums(minus: &impl Curves, plus: &impl Curves, dir: V3) -> Result<Sums> {
-    crossing_sums_in_strips(minus, plus, dir, STRIP_RECORDS)
-}
-
-/// [`crossing_sums`] with strips of about `strip_records` grid records.
-fn crossing_sums_in_strips(
+///
+/// The strips are cut at about `strip_records` grid records ([`strip_records`] of the
+/// working memory); the sums do not depend on it.
+pub(super) fn crossing_sums(
     minus: &impl Curves,
     plus: &impl Curves,
     dir: V3,
@@ -879,7 +898,7 @@ mod tests {
     const DIR: V3 = [0.3, 0.5, 0.8];
 
     fn sums(minus: &[Vec<V3>], plus: &[Vec<V3>], dir: V3) -> Sums {
-        crossing_sums(&minus.to_vec(), &plus.to_vec(), dir).unwrap()
+        crossing_sums(&minus.to_vec(), &plus.to_vec(), dir, STRIP_RECORDS).unwrap()
     }
 
     #[test]
@@ -1004,19 +1023,15 @@ mod tests {
                 .collect()
         };
         let (minus, plus) = (rings(0.0, 8, false), rings(0.75, 8, true));
-        let s = crossing_sums_in_strips(&minus, &plus, DIR, 16).unwrap();
+        let s = crossing_sums(&minus, &plus, DIR, 16).unwrap();
         assert!(s.stats.strips > 4, "{:?}", s.stats);
         assert_eq!(s.over, s.under);
         let mut linked = 0;
         for i in 0..8 {
             for j in 0..8 {
-                let one = crossing_sums_in_strips(
-                    &minus[i..=i].to_vec(),
-                    &plus[j..=j].to_vec(),
-                    DIR,
-                    u64::MAX,
-                )
-                .unwrap();
+                let one =
+                    crossing_sums(&minus[i..=i].to_vec(), &plus[j..=j].to_vec(), DIR, u64::MAX)
+                        .unwrap();
                 assert_eq!(one.stats.strips, 1);
                 assert_eq!(one.over[0], s.over[i * 8 + j], "pair {i} {j}");
                 linked += (one.over[0] != 0) as usize;

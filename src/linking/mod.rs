@@ -707,7 +707,12 @@ fn linking_numbers_with(
             rel,
             plus,
         };
-        let sums = crossings::crossing_sums(&side(false), &side(true), dir)?;
+        let sums = crossings::crossing_sums(
+            &side(false),
+            &side(true),
+            dir,
+            crossings::strip_records(store.working_memory()),
+        )?;
         stats.passes += 1;
         let local = |c: usize| {
             subset
