@@ -419,6 +419,11 @@ pub fn loops(args: LoopsArgs) -> Result<(), Failure> {
         mesh.triangles.len(),
         mesh.polygons,
     )?;
+    // A budget given below the mesh's minimum would cost without bound (issue 20).
+    if let Some(b) = args.memory_budget {
+        let (v, f) = (mesh.vertex_count() as u64, mesh.triangles.len() as u64);
+        hantun::storage::budget::require_minimum(b, v, f)?;
+    }
     let welded = if args.weld {
         let mut wide = mesh.into_mesh();
         let welded = topology::weld(&mut wide);

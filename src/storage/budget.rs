@@ -5,6 +5,11 @@
 //! files, which are page cache, not anonymous memory); half is the working memory of the
 //! stages (the linking step sizes its blocks by it); the last quarter is headroom for the
 //! level-set front, loops, the balls of the shortest-path trees, allocator slack.
+//!
+//! A budget has a floor, [`minimum_budget`], below which its cost would grow without bound:
+//! the linking step cuts its grid in strips that follow the working memory, and each strip
+//! costs a pass over the curves' chunks, so too small a budget for the mesh means thousands
+//! of strips. `hantun loops` refuses such a budget at once rather than run for hours.
 
 use std::fs;
 
@@ -39,6 +44,61 @@ pub fn parse_size(text: &str) -> Result<u64, String> {
 /// The part of a budget that the arrays of a store may take on the heap.
 pub fn heap_share(budget: u64) -> u64 {
     budget / 4
+}
+
+/// The fixed part of [`minimum_budget`]: a few pages for each of the store's arrays and the
+/// smallest strip of the linking grid.
+const MINIMUM_FIXED: u64 = 64 << 10;
+
+/// The part of [`minimum_budget`] per element (vertex or face) of the mesh. The linking
+/// grid holds about 3.4 records per face of the mesh on the 1M-triangle genus-176 lattice
+/// (a basis of 524K walk edges), and a strip takes an eighth of the budget at 32 bytes a
+/// record; at 10 bytes an element (15 per face on a closed surface, where there are about
+/// half as many vertices as faces) the grid is cut in at most about 64 strips, which
+/// measured there cost at most 1.5 times the link phase of one strip.
+const MINIMUM_PER_ELEMENT: u64 = 10;
+
+/// The smallest memory budget worth running a mesh of `vertices` and `faces` under: above
+/// it the run costs at most about twice the unbounded run; below it, the linking step's
+/// strips multiply. About 15 bytes a face (about 14M for a million faces); no less than 64 KiB.
+pub fn minimum_budget(vertices: u64, faces: u64) -> u64 {
+    MINIMUM_FIXED.saturating_add(MINIMUM_PER_ELEMENT.saturating_mul(vertices.saturating_add(faces)))
+}
+
+/// [`minimum_budget`] as a check: `budget` when it is at least the minimum for the mesh.
+///
+/// # Errors
+/// [`Error::Options`](crate::Error::Options) naming the budget, the minimum and the mesh's
+/// counts when it is below.
+pub fn require_minimum(budget: u64, vertices: u64, faces: u64) -> crate::Result<u64> {
+    let min = minimum_budget(vertices, faces);
+    if budget >= min {
+        return Ok(budget);
+    }
+    Err(crate::Error::Options(format!(
+        "memory budget {} is below the minimum {} for this mesh ({vertices} vertices, {faces} \
+         faces); give --memory-budget {} or more",
+        show_size(budget),
+        show_size(min),
+        show_size(min),
+    )))
+}
+
+/// A size as [`parse_size`] reads it, rounded up to a tenth of its unit (`15.6M`, `96K`,
+/// `512`), so that the text given back is never below the size.
+pub fn show_size(bytes: u64) -> String {
+    for (shift, unit) in [(40, 'T'), (30, 'G'), (20, 'M'), (10, 'K')] {
+        let one = 1u64 << shift;
+        if bytes >= one {
+            let tenths = (bytes as u128 * 10).div_ceil(one as u128);
+            return if tenths % 10 == 0 {
+                format!("{}{unit}", tenths / 10)
+            } else {
+                format!("{}.{}{unit}", tenths / 10, tenths % 10)
+            };
+        }
+    }
+    bytes.to_string()
 }
 
 /// The default budget: half of the memory available now, lowered to three quarters of the
@@ -86,6 +146,26 @@ mod tests {
         assert_eq!(parse_size("1000000"), Ok(1_000_000));
         for bad in ["", "M", "-1G", "0", "12X", "nanG", "1e40T"] {
             assert!(parse_size(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn minimum_budgets() {
+        // The 1M-triangle genus-176 lattice.
+        let min = minimum_budget(539_650, 1_080_000);
+        assert_eq!(show_size(min), "15.6M");
+        assert!(parse_size(&show_size(min)).unwrap() >= min);
+        assert_eq!(minimum_budget(0, 0), 64 << 10);
+        assert_eq!(require_minimum(min, 539_650, 1_080_000).unwrap(), min);
+        let e = require_minimum(1024, 539_650, 1_080_000).unwrap_err();
+        assert!(e.is_bad_input());
+        assert_eq!(
+            e.to_string(),
+            "invalid option: memory budget 1K is below the minimum 15.6M for this mesh (539650 vertices, \
+             1080000 faces); give --memory-budget 15.6M or more"
+        );
+        for (b, text) in [(512, "512"), (96 << 10, "96K"), ((3 << 29) + 1, "1.6G")] {
+            assert_eq!(show_size(b), text);
         }
     }
 

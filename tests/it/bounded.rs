@@ -1,5 +1,5 @@
-//! Bounded memory (issue 5): a run whose arrays spill to files and whose linking step works
-//! in blocks gives byte-for-byte the result of the in-memory run, and its loops pass the
+//! Bounded memory (issue 5): a run whose arrays spill to files and whose linking grid is
+//! cut in narrow strips gives byte-for-byte the result of the in-memory run, and its loops pass the
 //! independent checks of generated shapes.
 
 use hantun::input::{read_mesh, read_mesh_in};
@@ -10,8 +10,9 @@ use hantun_gen::GridParams;
 use super::loops::check_against_cores;
 use super::util::{hantun, shared_meshes};
 
-/// A budget so small that every array of the mesh's size spills and the linking blocks are
-/// the smallest allowed.
+/// A budget so small that every array of the mesh's size spills and the linking grid's
+/// strips are the smallest allowed (the library takes any budget; the command line refuses
+/// one below the mesh's minimum).
 const TINY: u64 = 64 << 10;
 
 #[test]
@@ -54,8 +55,7 @@ fn bounded_results_are_byte_identical_on_every_shared_closed_mesh() {
 
 #[test]
 fn a_bounded_lattice_passes_the_core_curve_checks() {
-    // Genus 28: 56 basis loops, whose walks exceed the smallest linking block, so the
-    // linking numbers come from several blocks.
+    // Genus 28: 56 basis loops, whose crossings fill many of the smallest grid strips.
     let s = hantun_gen::lattice(&GridParams::lattice(2, 2, 2));
     let store = Store::bounded(TINY, None).unwrap();
     let mesh = hantun::Mesh {
@@ -72,8 +72,14 @@ fn a_bounded_lattice_passes_the_core_curve_checks() {
 #[test]
 fn the_cli_spills_into_the_work_dir_and_leaves_it_empty() {
     let dir = tempfile::tempdir().unwrap();
-    let mesh = dir.path().join("torus.ply");
-    std::fs::write(&mesh, super::util::torus_ply_le()).unwrap();
+    // Genus 28, 2160 faces: at its minimum budget (96K) the triangles still spill.
+    let s = hantun_gen::lattice(&GridParams::lattice(2, 2, 2));
+    let mesh = dir.path().join("lattice.ply");
+    s.write_ply(std::fs::File::create(&mesh).unwrap(), false)
+        .unwrap();
+    let min =
+        hantun::storage::budget::minimum_budget(s.positions.len() as u64, s.faces.len() as u64);
+    let min_text = min.to_string();
     let work = dir.path().join("work");
     std::fs::create_dir(&work).unwrap();
     let (a, b) = (dir.path().join("a.json"), dir.path().join("b.json"));
@@ -94,7 +100,7 @@ fn the_cli_spills_into_the_work_dir_and_leaves_it_empty() {
         &b,
         &[
             "--memory-budget",
-            "4k",
+            &min_text,
             "--work-dir",
             work.to_str().unwrap(),
             "--stats",
@@ -112,7 +118,7 @@ fn the_cli_spills_into_the_work_dir_and_leaves_it_empty() {
     );
     let mut with: serde_json::Value = serde_json::from_slice(&std::fs::read(&b).unwrap()).unwrap();
     let stats = with.as_object_mut().unwrap().remove("stats").unwrap();
-    assert_eq!(stats["memory_budget"], 4096);
+    assert_eq!(stats["memory_budget"], min);
     assert!(stats["spilled"].as_u64().unwrap() > 0, "{stats}");
     let phases: Vec<&str> = stats["phases"]
         .as_array()
@@ -127,6 +133,32 @@ fn the_cli_spills_into_the_work_dir_and_leaves_it_empty() {
     let without: serde_json::Value = serde_json::from_slice(&std::fs::read(&a).unwrap()).unwrap();
     assert_eq!(with, without, "only the stats differ");
 
+    // Below the minimum: refused, naming it, before anything is written.
+    let before = std::fs::read(&b).unwrap();
+    let below = (min - 1).to_string();
+    let r = hantun(
+        &[
+            "loops",
+            mesh.to_str().unwrap(),
+            "-o",
+            b.to_str().unwrap(),
+            "--memory-budget",
+            &below,
+        ],
+        None,
+    );
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    let shown = hantun::storage::budget::show_size(min);
+    assert!(
+        err.contains(&format!(
+            "is below the minimum {shown} for this mesh ({} vertices, {} faces)",
+            s.positions.len(),
+            s.faces.len()
+        )),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&b).unwrap(), before, "the old output stays");
     for bad in [
         &["--memory-budget", "lots"][..],
         &["--work-dir", "/nonexistent/x"],

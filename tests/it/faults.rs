@@ -353,6 +353,14 @@ impl Drop for Tmpfs {
 }
 
 /// A 30K-triangle lattice of genus 540: its arrays fill a 1 MiB file system many times over.
+/// The least budget `hantun loops` takes for [`spilling_lattice`], in bytes: still small
+/// enough that its arrays spill.
+fn spilling_budget() -> String {
+    let s = hantun_gen::lattice(&hantun_gen::GridParams::lattice(6, 6, 6));
+    let (v, f) = (s.positions.len() as u64, s.faces.len() as u64);
+    hantun::storage::budget::minimum_budget(v, f).to_string()
+}
+
 fn spilling_lattice(dir: &Path) -> std::path::PathBuf {
     let s = hantun_gen::lattice(&hantun_gen::GridParams::lattice(6, 6, 6));
     let p = dir.join("lattice6.ply");
@@ -368,6 +376,7 @@ fn a_full_work_dir_or_output_file_system_is_an_error_that_leaves_nothing() {
     let m = mesh.to_str().unwrap();
     let out = dir.path().join("loops.json");
     let o = out.to_str().unwrap();
+    let budget = spilling_budget();
     let Some(small) = Tmpfs::mount("1m") else {
         println!(
             "SKIPPED: cannot mount a tmpfs here (root needed): the full-disk cases are not run"
@@ -383,7 +392,7 @@ fn a_full_work_dir_or_output_file_system_is_an_error_that_leaves_nothing() {
                 o,
                 "--no-tighten",
                 "--memory-budget",
-                "64K",
+                &budget,
                 "--work-dir",
                 work.path().to_str().unwrap(),
                 "-q",
@@ -403,7 +412,7 @@ fn a_full_work_dir_or_output_file_system_is_an_error_that_leaves_nothing() {
             o,
             "--no-tighten",
             "--memory-budget",
-            "64K",
+            &budget,
             "--work-dir",
             w,
         ],
