@@ -393,31 +393,7 @@ pub(super) fn crossing_sums(
     let (e1, e2, d) = frame(dir);
     // Points projected as they are read: (x, y, depth) in the frame (e1, e2, d).
     let project = |p: V3| [dot(p, e1), dot(p, e2), dot(p, d)];
-    let bounds = |f: &dyn Curves| -> Vec<([f64; 3], [f64; 3])> {
-        (0..f.count())
-            .into_par_iter()
-            .map(|c| {
-                let mut lo = [f64::INFINITY; 3];
-                let mut hi = [f64::NEG_INFINITY; 3];
-                for i in 0..f.len(c) {
-                    let p = project(f.point(c, i));
-                    for k in 0..3 {
-                        lo[k] = lo[k].min(p[k]);
-                        hi[k] = hi[k].max(p[k]);
-                    }
-                }
-                (lo, hi)
-            })
-            .collect()
-    };
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for (l, h) in bounds(minus).into_iter().chain(bounds(plus)) {
-        for k in 0..3 {
-            lo[k] = lo[k].min(l[k]);
-            hi[k] = hi[k].max(h[k]);
-        }
-    }
+    let (lo, hi) = bounding_box(minus, plus, &project);
     let (rows, cols) = (minus.count(), plus.count());
     let empty = || Sums {
         cols,
@@ -495,6 +471,62 @@ pub(super) fn crossing_sums(
     // the records (12 bytes each, about six per pushed point) are held one strip at a time.
     // Strips are unions of column buckets, at most 4096 of them, sized from a histogram.
     let last_col = (fm.max_x().max(fp.max_x()) / side) as u32;
+    let strips = plan_strips(chunks, last_col, &cells_in, strip_records);
+    let mut out = empty();
+    out.stats.strips = strips.len() as u64;
+    for &cols_range in &strips {
+        strip_sums(
+            chunks, side, cols_range, &cells_in, cols, tolerance, &mut out,
+        )?;
+    }
+    out.stats.segments = nseg;
+    Ok(out)
+}
+
+/// The bounding box `(lo, hi)` of both families' points mapped by `project`; `lo > hi` when
+/// there are no points.
+fn bounding_box(
+    minus: &dyn Curves,
+    plus: &dyn Curves,
+    project: &(dyn Fn(V3) -> [f64; 3] + Sync),
+) -> ([f64; 3], [f64; 3]) {
+    let bounds = |f: &dyn Curves| -> Vec<([f64; 3], [f64; 3])> {
+        (0..f.count())
+            .into_par_iter()
+            .map(|c| {
+                let mut lo = [f64::INFINITY; 3];
+                let mut hi = [f64::NEG_INFINITY; 3];
+                for i in 0..f.len(c) {
+                    let p = project(f.point(c, i));
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(p[k]);
+                        hi[k] = hi[k].max(p[k]);
+                    }
+                }
+                (lo, hi)
+            })
+            .collect()
+    };
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for (l, h) in bounds(minus).into_iter().chain(bounds(plus)) {
+        for k in 0..3 {
+            lo[k] = lo[k].min(l[k]);
+            hi[k] = hi[k].max(h[k]);
+        }
+    }
+    (lo, hi)
+}
+
+/// Strips of grid columns `(first, last)`, each with about `strip_records` records (at
+/// least one column bucket): unions of column buckets, at most 4096 of them up to column
+/// `last_col`, sized from a histogram of the records. The last strip ends at `u32::MAX`.
+fn plan_strips<I: Iterator<Item = (u32, u32)>>(
+    chunks: Both,
+    last_col: u32,
+    cells_in: &(impl Fn(Pt, Pt, (u32, u32)) -> I + Sync),
+    strip_records: u64,
+) -> Vec<(u32, u32)> {
     let shift = (32 - last_col.leading_zeros()).saturating_sub(12);
     let histogram: Vec<u64> = (0..chunks.len())
         .into_par_iter()
@@ -532,15 +564,7 @@ pub(super) fn crossing_sums(
         acc += n;
     }
     strips.push((strips.last().map_or(0, |s| s.1 + 1), u32::MAX));
-    let mut out = empty();
-    out.stats.strips = strips.len() as u64;
-    for &cols_range in &strips {
-        strip_sums(
-            chunks, side, cols_range, &cells_in, cols, tolerance, &mut out,
-        )?;
-    }
-    out.stats.segments = nseg;
-    Ok(out)
+    strips
 }
 
 /// The chunks of both families as one sequence, the minus family's first, each with its
@@ -666,20 +690,7 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
     entries.par_sort_unstable();
 
     // Cells with segments of both families: (first record, first plus record, end).
-    let mut cells: Vec<[u32; 3]> = Vec::new();
-    let mut start = 0usize;
-    while start < entries.len() {
-        let key = (entries[start][0], entries[start][1]);
-        let mut end = start;
-        while end < entries.len() && (entries[end][0], entries[end][1]) == key {
-            end += 1;
-        }
-        let mid = start + entries[start..end].partition_point(|e| e[2] & PLUS == 0);
-        if mid > start && mid < end {
-            cells.push([start as u32, mid as u32, end as u32]);
-        }
-        start = end;
-    }
+    let cells = mixed_cells(&entries);
 
     // Chunks of consecutive cells with about equal numbers of pair tests.
     let cost = |c: &[u32; 3]| ((c[1] - c[0]) as u64) * ((c[2] - c[1]) as u64);
@@ -692,16 +703,7 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
         .min(rayon::current_num_threads())
         .max(total.div_ceil(i32::MAX as u64) as usize)
         .max(1);
-    let mut bounds = vec![0usize];
-    let mut acc = 0u64;
-    for (i, c) in cells.iter().enumerate() {
-        acc += cost(c);
-        if acc * chunks as u64 >= total * bounds.len() as u64 && bounds.len() < chunks {
-            bounds.push(i + 1);
-        }
-    }
-    bounds.push(cells.len());
-    bounds.dedup();
+    let bounds = balanced_bounds(&cells, chunks, cost);
 
     let partial: Vec<Counts> = bounds
         .par_windows(2)
@@ -726,6 +728,56 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
             counts
         })
         .collect();
+    add_counts(out, partial)?;
+    out.stats.entries += entries.len() as u64;
+    out.stats.cells += cells.len() as u64;
+    Ok(())
+}
+
+/// The cells of sorted grid records `entries` that hold segments of both families, as
+/// (first record, first plus record, end).
+fn mixed_cells(entries: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    let mut cells: Vec<[u32; 3]> = Vec::new();
+    let mut start = 0usize;
+    while start < entries.len() {
+        let key = (entries[start][0], entries[start][1]);
+        let mut end = start;
+        while end < entries.len() && (entries[end][0], entries[end][1]) == key {
+            end += 1;
+        }
+        let mid = start + entries[start..end].partition_point(|e| e[2] & PLUS == 0);
+        if mid > start && mid < end {
+            cells.push([start as u32, mid as u32, end as u32]);
+        }
+        start = end;
+    }
+    cells
+}
+
+/// Cuts `cells` into `chunks` runs of consecutive cells of about equal `cost`, total `total`
+/// of it: the bounds, from 0 to `cells.len()`.
+fn balanced_bounds(
+    cells: &[[u32; 3]],
+    chunks: usize,
+    cost: impl Fn(&[u32; 3]) -> u64,
+) -> Vec<usize> {
+    let total: u64 = cells.iter().map(&cost).sum();
+    let mut bounds = vec![0usize];
+    let mut acc = 0u64;
+    for (i, c) in cells.iter().enumerate() {
+        acc += cost(c);
+        if acc * chunks as u64 >= total * bounds.len() as u64 && bounds.len() < chunks {
+            bounds.push(i + 1);
+        }
+    }
+    bounds.push(cells.len());
+    bounds.dedup();
+
+    bounds
+}
+
+/// Adds the counts of the chunks of one strip to `out`.
+fn add_counts(out: &mut Sums, partial: Vec<Counts>) -> Result<()> {
     for c in partial {
         if c.crossings > i32::MAX as u64 {
             // Never reached by the chunk sizes above; a guard against silently wrapped counts.
@@ -749,8 +801,6 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
         out.stats.pair_tests += c.pair_tests;
         out.stats.crossings += c.crossings;
     }
-    out.stats.entries += entries.len() as u64;
-    out.stats.cells += cells.len() as u64;
     Ok(())
 }
 
@@ -878,201 +928,4 @@ fn count_cell(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use std::f64::consts::TAU;
-
-    fn circle(c: V3, e1: V3, e2: V3, r: f64, n: usize) -> Vec<V3> {
-        (0..n)
-            .map(|k| {
-                let a = TAU * k as f64 / n as f64;
-                [
-                    c[0] + r * (a.cos() * e1[0] + a.sin() * e2[0]),
-                    c[1] + r * (a.cos() * e1[1] + a.sin() * e2[1]),
-                    c[2] + r * (a.cos() * e1[2] + a.sin() * e2[2]),
-                ]
-            })
-            .collect()
-    }
-
-    const DIR: V3 = [0.3, 0.5, 0.8];
-
-    fn sums(minus: &[Vec<V3>], plus: &[Vec<V3>], dir: V3) -> Sums {
-        crossing_sums(&minus.to_vec(), &plus.to_vec(), dir, STRIP_RECORDS).unwrap()
-    }
-
-    #[test]
-    fn hopf_links_and_unlinks() {
-        // a: counterclockwise about +z; b threads it downward at the origin: Lk = -1 (the
-        // convention of Gauss's integral).
-        let a = circle([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 1.0, 64);
-        let b = circle([1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], 1.0, 64);
-        let far = circle([5.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], 1.0, 40);
-        let rev: Vec<V3> = b.iter().rev().copied().collect();
-        let s = sums(
-            &[a.clone(), b.clone()],
-            &[b.clone(), a.clone(), far, rev],
-            DIR,
-        );
-        // A curve and its own copy (or reverse) meet everywhere: those pairs, and only
-        // those, are ambiguous.
-        let same = [1, 4, 7];
-        for k in 0..8 {
-            assert_eq!(s.ambiguous[k], same.contains(&k), "pair {k}");
-            if !same.contains(&k) {
-                assert_eq!(s.over[k], s.under[k], "pair {k}");
-                assert_eq!(s.over[k], [-1, 0, 0, 1, 0, -1, 0, 0][k], "pair {k}");
-            }
-        }
-        assert!(s.stats.crossings > 0);
-        for dir in [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.1, -0.7, 0.2]] {
-            let t = sums(std::slice::from_ref(&a), std::slice::from_ref(&b), dir);
-            assert_eq!((t.over[0], t.under[0]), (-1, -1), "{dir:?}");
-        }
-    }
-
-    #[test]
-    fn degenerate_contacts_are_counted_consistently() {
-        // Axis-aligned squares with vertices on each other's edges, projected straight down:
-        // every contact is degenerate, and only the perturbation decides.
-        let sq = |x0: f64, y0: f64, z: f64, w: f64| {
-            vec![
-                [x0, y0, z],
-                [x0 + w, y0, z],
-                [x0 + w, y0 + w, z],
-                [x0, y0 + w, z],
-            ]
-        };
-        let minus = vec![
-            sq(0.0, 0.0, 0.0, 2.0),
-            sq(1.0, 0.0, 1.0, 2.0),
-            sq(0.0, 0.0, 0.0, 1.0),
-        ];
-        let plus = vec![
-            sq(1.0, 1.0, 1.0, 2.0),
-            sq(0.0, 0.0, 2.0, 2.0),
-            sq(2.0, 0.0, -1.0, 1.0),
-            sq(0.5, -1.0, 0.5, 3.0),
-        ];
-        let s = sums(&minus, &plus, [0.0, 0.0, 1.0]);
-        for k in 0..s.over.len() {
-            // Overlapping collinear edges are reported, everything else is consistent.
-            if !s.ambiguous[k] {
-                assert_eq!(s.over[k], s.under[k], "pair {k}");
-                assert_eq!(s.over[k], 0, "coplanar-level squares do not link");
-            }
-        }
-        // A square and a vertical square through it: one threads the other.
-        let vert = vec![
-            [1.0, 1.0, -1.0],
-            [1.0, 1.0, 1.0],
-            [3.0, 1.0, 1.0],
-            [3.0, 1.0, -1.0],
-        ];
-        let t = sums(&[sq(0.0, 0.0, 0.0, 2.0)], &[vert], [0.0, 1.0, 0.0]);
-        assert_eq!(t.over[0], t.under[0]);
-        assert_eq!(t.over[0].abs(), 1);
-    }
-
-    #[test]
-    fn many_curves_agree_with_pairwise_counts() {
-        // Random small loops: the grid result for all pairs at once equals the result of
-        // each pair alone (a one-pair grid), whatever the chunking.
-        let mut seed = 7u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
-        let mut curves = Vec::new();
-        for _ in 0..12 {
-            let c = [rnd(), rnd(), rnd()];
-            let n = 5 + (rnd().abs() * 20.0) as usize;
-            let curve: Vec<V3> = (0..n)
-                .map(|_| [c[0] + rnd(), c[1] + rnd(), c[2] + rnd()])
-                .collect();
-            curves.push(curve);
-        }
-        let (minus, plus) = curves.split_at(6);
-        let s = sums(minus, plus, DIR);
-        assert_eq!(s.over, s.under);
-        for i in 0..6 {
-            for j in 0..6 {
-                let one = sums(&minus[i..=i], &plus[j..=j], DIR);
-                assert_eq!(one.over[0], s.over[i * 6 + j], "pair {i} {j}");
-            }
-        }
-        assert!(s.over.iter().any(|&x| x != 0), "some random loops link");
-    }
-
-    #[test]
-    fn strips_add_up_to_the_whole_grid() {
-        // Rings threading a long chain of rings: cut into many strips of few records, the
-        // sums are those of each pair on its own grid.
-        let rings = |x0: f64, n: usize, vertical: bool| -> Vec<Vec<V3>> {
-            (0..n)
-                .map(|k| {
-                    let c = [x0 + 1.5 * k as f64, 0.0, 0.0];
-                    if vertical {
-                        circle(c, [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], 1.0, 24)
-                    } else {
-                        circle(c, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 1.0, 24)
-                    }
-                })
-                .collect()
-        };
-        let (minus, plus) = (rings(0.0, 8, false), rings(0.75, 8, true));
-        let s = crossing_sums(&minus, &plus, DIR, 16).unwrap();
-        assert!(s.stats.strips > 4, "{:?}", s.stats);
-        assert_eq!(s.over, s.under);
-        let mut linked = 0;
-        for i in 0..8 {
-            for j in 0..8 {
-                let one =
-                    crossing_sums(&minus[i..=i].to_vec(), &plus[j..=j].to_vec(), DIR, u64::MAX)
-                        .unwrap();
-                assert_eq!(one.stats.strips, 1);
-                assert_eq!(one.over[0], s.over[i * 8 + j], "pair {i} {j}");
-                linked += (one.over[0] != 0) as usize;
-            }
-        }
-        // Each vertical ring threads the two flat rings around it.
-        assert_eq!(linked, 15);
-    }
-
-    #[test]
-    fn long_segments_are_split_into_cell_sized_pieces() {
-        // A diamond of four long diagonal segments (a bounding-box grid would list each in
-        // about 10^5 cells), threaded by forty small rings of 32 short segments each.
-        let diamond = vec![
-            [50.0, 0.0, 0.0],
-            [100.0, 50.0, 0.0],
-            [50.0, 100.0, 0.0],
-            [0.0, 50.0, 0.0],
-        ];
-        let h = std::f64::consts::FRAC_1_SQRT_2;
-        let rings: Vec<Vec<V3>> = (0..40)
-            .map(|k| {
-                let t = 1.0 + 1.2 * k as f64;
-                circle([50.0 + t, t, 0.0], [h, -h, 0.0], [0.0, 0.0, 1.0], 0.5, 32)
-            })
-            .collect();
-        let s = sums(std::slice::from_ref(&diamond), &rings, DIR);
-        assert_eq!(s.over, s.under);
-        assert!(s.over.iter().all(|&x| x == -1), "{:?}", s.over);
-        let segments = 4 + 40 * 32;
-        assert!(s.stats.segments <= segments as u64 * 5 / 4, "{:?}", s.stats);
-        assert!(s.stats.entries <= 8 * s.stats.segments, "{:?}", s.stats);
-    }
-
-    #[test]
-    fn empty_and_degenerate_curves() {
-        let a = circle([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 1.0, 16);
-        let point = vec![[0.0, 0.0, 0.5]; 3];
-        let s = sums(&[vec![], point, a.clone()], &[a.clone(), vec![]], DIR);
-        assert_eq!(s.over, vec![0; 6]);
-        let s = sums(&[], &[a], DIR);
-        assert!(s.over.is_empty());
-    }
-}
+mod tests;
