@@ -3,13 +3,14 @@
 //! The budget bounds the process's anonymous memory. A quarter goes to the large arrays of
 //! a [`Store`](super::Store) on the heap ([`heap_share`]; beyond it they spill to mapped
 //! files, which are page cache, not anonymous memory); half is the working memory of the
-//! stages (the linking step sizes its blocks by it); the last quarter is headroom for the
+//! stages (the linking step sizes its grid strips by it); the last quarter is headroom for the
 //! level-set front, loops, the balls of the shortest-path trees, allocator slack.
 //!
-//! A budget has a floor, [`minimum_budget`], below which its cost would grow without bound:
-//! the linking step cuts its grid in strips that follow the working memory, and each strip
-//! costs a pass over the curves' chunks, so too small a budget for the mesh means thousands
-//! of strips. `hantun loops` refuses such a budget at once rather than run for hours.
+//! A budget has a floor, [`minimum_budget`], below which its cost grows steeply: the linking
+//! step cuts its grid in strips that follow the working memory, and each strip costs a pass
+//! over the curves' chunks, so too small a budget for the mesh means hundreds or thousands
+//! of strips. `hantun loops` refuses such a budget as soon as the mesh is read rather than
+//! run for many times as long.
 
 use std::fs;
 
