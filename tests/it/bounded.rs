@@ -55,7 +55,7 @@ fn bounded_results_are_byte_identical_on_every_shared_closed_mesh() {
 
 #[test]
 fn a_bounded_lattice_passes_the_core_curve_checks() {
-    // Genus 28: 56 basis loops, whose crossings fill many of the smallest grid strips.
+    // Genus 28: 56 basis loops, whose linking grid is cut in strips of the smallest size.
     let s = hantun_gen::lattice(&GridParams::lattice(2, 2, 2));
     let store = Store::bounded(TINY, None).unwrap();
     let mesh = hantun::Mesh {
