@@ -210,7 +210,8 @@ pub struct Found {
 ///
 /// # Errors
 /// The reader's errors; an input error for a mesh without triangles
-/// ([`input::require_faces`]); [`Error::WorkDir`] when a spill file could not be had;
+/// ([`input::require_faces`]); [`Error::Options`] for an explicit budget below the
+/// mesh's minimum ([`budget::require_minimum`]); [`Error::WorkDir`] when a spill file could not be had;
 /// [`prepare`]'s errors.
 pub fn read(
     path: &Path,
@@ -227,6 +228,11 @@ pub fn read(
         mesh.triangles.len(),
         mesh.polygons,
     )?;
+    // A budget given below the mesh's minimum would cost without bound.
+    if let Some(b) = options.memory_budget {
+        let (v, f) = (mesh.vertex_count() as u64, mesh.triangles.len() as u64);
+        budget::require_minimum(b, v, f)?;
+    }
     prepare(mesh, report.notes, path, options)
 }
 
