@@ -381,7 +381,7 @@ fn component_loops(
     };
     // Local ids are sweep positions (Surface::extract_all): the sweep walks them in order.
     debug_assert!(reeb::in_sweep_order(&surface, dir));
-    let (graph, stats, _) = sweep::run(&surface, None);
+    let (graph, stats) = sweep::run(&surface);
     observer.advance(faces);
     report.reeb_nodes = graph.nodes.len() as u64;
     report.reeb_arcs = graph.arcs.len() as u64;

@@ -8,14 +8,16 @@
 //! 2g loops are a basis of H1(M) (property L0 of the paper).
 //!
 //! A second sweep collects the paths and contours, since only after the first one is it known
-//! which arcs and saddles they belong to.
+//! which arcs and saddles they belong to: the sweep reports its events to a hook, and the
+//! lifting that turns them into paths and contours lives here (`lifting.rs`).
 
 pub mod classify;
+mod lifting;
 pub mod walk;
 
-use crate::reeb::sweep::{self, Lifting, SweepStats};
+pub use lifting::{lift, InitialLoops};
+
 use crate::reeb::ReebGraph;
-use crate::topology::surface::Surface;
 use crate::topology::unionfind::UnionFind;
 
 /// One canonical cycle of the Reeb graph: the left-out arc and the tree path that closes it.
@@ -116,59 +118,4 @@ pub fn cycle_basis(graph: &ReebGraph) -> Vec<ReebCycle> {
         .collect();
     cycles.sort_by_key(|c| (weight(c.arc), c.arc));
     cycles
-}
-
-/// The loops of Step 3 for one surface.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct InitialLoops {
-    /// The lowest vertex `p_i` of each cycle (an up-fork saddle), in increasing height.
-    pub saddles: Vec<u32>,
-    /// The lifted loops `gamma_i`, closed walks of local vertex ids.
-    pub lifted: Vec<Vec<u32>>,
-    /// The dual loops `gamma_bar_i`, closed walks beside the contour just above `p_i`.
-    pub dual: Vec<Vec<u32>>,
-    /// Figures of the second sweep.
-    pub stats: SweepStats,
-}
-
-/// Step 3: lifts `cycles` to the surface and finds their dual contours, by a second sweep
-/// in the surface's sweep order.
-pub fn lift(surface: &Surface, graph: &ReebGraph, cycles: &[ReebCycle]) -> InitialLoops {
-    let mut want_path = vec![false; graph.arcs.len()];
-    let mut want_dual = vec![false; graph.arcs.len()];
-    for c in cycles {
-        want_dual[c.arc as usize] = true;
-        for &(a, _) in &c.arcs {
-            want_path[a as usize] = true;
-        }
-    }
-    let (_, stats, lifting) = sweep::run(surface, Some(Lifting::new(want_path, want_dual)));
-    let lifting = lifting.expect("the sweep returns what it was given");
-    let mut lifted = Vec::with_capacity(cycles.len());
-    let mut dual = Vec::with_capacity(cycles.len());
-    let mut saddles = Vec::with_capacity(cycles.len());
-    for c in cycles {
-        let mut w: Vec<u32> = Vec::new();
-        for &(a, up) in &c.arcs {
-            let path = &lifting.paths[a as usize];
-            let mut piece: Vec<u32> = path.clone();
-            if !up {
-                piece.reverse();
-            }
-            for v in piece {
-                if w.last() != Some(&v) {
-                    w.push(v);
-                }
-            }
-        }
-        lifted.push(walk::reduce(w));
-        dual.push(walk::reduce(lifting.duals[c.arc as usize].clone()));
-        saddles.push(graph.nodes[graph.arcs[c.arc as usize].lo as usize].vertex);
-    }
-    InitialLoops {
-        saddles,
-        lifted,
-        dual,
-        stats,
-    }
 }

@@ -22,6 +22,11 @@
 //! slots over the vertices an edge spans (a slot per vertex when the span is that wide). Each edge's item is listed at its upper vertex; a regular vertex takes one item of
 //! its lower star from its slot, the rest around it in the contour, and hands the items over
 //! to its upper star in place.
+//!
+//! Step 3 needs more than the graph: the paths that follow each arc up the surface and the
+//! contours where arcs are born. The sweep does not know those (that is `loops`' business);
+//! it reports the events they are made of to a [`SweepHook`], with a read-only view of the
+//! level set ([`Level`]), and [`run`] passes a hook that does nothing.
 
 use super::{NodeKind, ReebArc, ReebGraph, ReebNode};
 use crate::topology::surface::Surface;
@@ -52,39 +57,58 @@ struct Contour {
     size: u32,
 }
 
-/// What pass 2 collects: lifted paths of chosen arcs, and dual contours at chosen arcs' births.
-#[derive(Debug, Clone, Default)]
-pub struct Lifting {
-    /// Per arc: whether to build its path.
-    want_path: Vec<bool>,
-    /// Per arc: whether to capture its first contour (a dual loop).
-    want_dual: Vec<bool>,
-    /// Per arc: the path from the arc's lower node vertex to its upper node vertex.
-    pub paths: Vec<Vec<u32>>,
-    /// Per arc: the lower shadow of the contour just above its lower node (a closed walk).
-    pub duals: Vec<Vec<u32>>,
-    /// Per arc: the tracked crossed edge, whose lower vertex is the path's tip.
-    tracked: Vec<u32>,
-    /// Per list item: the arc that tracks it.
-    tracker_of: Vec<u32>,
+/// What [`run_with`] reports while it sweeps: the events Step 3's lifting (`loops::lift`)
+/// is made of. Items are the level set's crossed edges, named by an index that is reused
+/// once an edge leaves the level set; `level` shows them as they are at the event.
+pub trait SweepHook {
+    /// Regular vertex `v` replaces the `len` items of its lower star, `first` and those after
+    /// it in their contour, by the items of its upper star. Called before the replacement;
+    /// after it `first` is the item of `v`'s first upper star edge (clockwise), the rest of
+    /// the lower run's items are reused for the other upper edges or freed.
+    fn regular(&mut self, v: u32, level: Level<'_>, first: u32, len: usize);
+    /// Arc `arc` ends at critical vertex `v`, whose lower star edges are still items of the
+    /// level set, `star_item` among them (in the arc's contour).
+    fn arc_ends(&mut self, v: u32, arc: u32, level: Level<'_>, star_item: u32);
+    /// Arc `arc` starts at critical vertex `v` with a contour through `item` (an upper star
+    /// edge of `v`).
+    fn arc_starts(&mut self, v: u32, arc: u32, level: Level<'_>, item: u32);
 }
 
-impl Lifting {
-    /// Collect the paths of arcs with `want_path[a]` and the first contours of arcs with
-    /// `want_dual[a]`.
-    pub fn new(want_path: Vec<bool>, want_dual: Vec<bool>) -> Self {
-        let n = want_path.len();
-        Lifting {
-            want_path,
-            want_dual,
-            paths: vec![Vec::new(); n],
-            duals: vec![Vec::new(); n],
-            tracked: vec![NIL; n],
-            tracker_of: Vec::new(),
-        }
+/// The hook of a sweep that only builds the Reeb graph.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoHook;
+
+impl SweepHook for NoHook {
+    #[inline]
+    fn regular(&mut self, _: u32, _: Level<'_>, _: u32, _: usize) {}
+    #[inline]
+    fn arc_ends(&mut self, _: u32, _: u32, _: Level<'_>, _: u32) {}
+    #[inline]
+    fn arc_starts(&mut self, _: u32, _: u32, _: Level<'_>, _: u32) {}
+}
+
+/// The level set as a [`SweepHook`] sees it: each live item's neighbour in its contour and
+/// its edge's ends.
+#[derive(Clone, Copy)]
+pub struct Level<'s> {
+    items: &'s [Item],
+}
+
+impl Level<'_> {
+    /// The item after `item` in its contour (contours are cyclic).
+    #[inline]
+    pub fn next(&self, item: u32) -> u32 {
+        self.items[item as usize].next
     }
-    fn path_wanted(&self, arc: u32) -> bool {
-        self.want_path.get(arc as usize).copied().unwrap_or(false)
+    /// The lower vertex of `item`'s edge (below the level).
+    #[inline]
+    pub fn lower(&self, item: u32) -> u32 {
+        self.items[item as usize].lower
+    }
+    /// The upper vertex of `item`'s edge (above the level).
+    #[inline]
+    pub fn upper(&self, item: u32) -> u32 {
+        self.items[item as usize].upper
     }
 }
 
@@ -98,7 +122,7 @@ pub struct SweepStats {
 }
 
 /// The sweep over one surface.
-pub struct Sweep<'a> {
+struct Sweep<'a, 'h, H: SweepHook> {
     /// The surface's rings and their offsets, as plain slices for the inner loops.
     link: &'a [u32],
     link_start: &'a [u32],
@@ -119,22 +143,27 @@ pub struct Sweep<'a> {
     live: usize,
     graph: ReebGraph,
     stats: SweepStats,
-    lifting: Option<Lifting>,
+    hook: &'h mut H,
 }
 
 /// Runs the sweep over `surface` in the order of its local ids, which is its sweep order
 /// (the surfaces of [`Surface::extract_all`] and [`Surface::extract_ordered`] are numbered
-/// by height), and returns the Reeb graph, the figures, and what `lifting` asked for.
+/// by height), and returns the Reeb graph and the figures.
 ///
 /// # Complexity
 /// O(n) list updates for regular vertices; a merge or split costs the size of the smaller
 /// contour involved, a multiple saddle the size of the contours it touches. Memory: the
 /// level set (24 bytes an edge), plus 4 bytes per vertex of the widest span from a vertex
 /// to its highest neighbour.
-pub fn run(
-    surface: &Surface,
-    lifting: Option<Lifting>,
-) -> (ReebGraph, SweepStats, Option<Lifting>) {
+pub fn run(surface: &Surface) -> (ReebGraph, SweepStats) {
+    run_with(surface, &mut NoHook)
+}
+
+/// [`run`], reporting its events to `hook` (Step 3's second sweep).
+///
+/// # Complexity
+/// That of [`run`], plus the hook's.
+pub fn run_with<H: SweepHook>(surface: &Surface, hook: &mut H) -> (ReebGraph, SweepStats) {
     let (link, link_start): (&[u32], &[u32]) = (&surface.link, &surface.link_start);
     let n = link_start.len() - 1;
     // Edges up to w are created from its lower neighbours, all within the span below it
@@ -158,7 +187,7 @@ pub fn run(
         live: 0,
         graph: ReebGraph::default(),
         stats: SweepStats::default(),
-        lifting,
+        hook,
     };
     for v in 0..n as u32 {
         sweep.step(v);
@@ -167,7 +196,7 @@ pub fn run(
         sweep.live, 0,
         "the level set above the highest vertex is empty"
     );
-    (sweep.graph, sweep.stats, sweep.lifting)
+    (sweep.graph, sweep.stats)
 }
 
 /// Slot `i < 2d` of a ring of `d` slots: a subtraction, where `%` would divide on every item.
@@ -187,7 +216,7 @@ struct Run {
     len: usize,
 }
 
-impl<'a> Sweep<'a> {
+impl<'a, H: SweepHook> Sweep<'a, '_, H> {
     /// The neighbours of `v`, counter-clockwise.
     #[inline]
     fn ring(&self, v: u32) -> &'a [u32] {
@@ -211,9 +240,6 @@ impl<'a> Sweep<'a> {
             i
         } else {
             self.items.push(item);
-            if let Some(l) = &mut self.lifting {
-                l.tracker_of.push(NIL);
-            }
             (self.items.len() - 1) as u32
         }
     }
@@ -302,29 +328,6 @@ impl<'a> Sweep<'a> {
                 return n;
             }
         }
-    }
-
-    /// Lower shadow of the contour through `start`: the lower vertices of its edges in order,
-    /// consecutive repeats removed. Consecutive edges share a triangle, so their lower
-    /// vertices are equal or joined by an edge below the level: the result is a closed walk
-    /// next to the contour, homologous to it.
-    fn shadow(&self, start: u32) -> Vec<u32> {
-        let mut walk: Vec<u32> = Vec::new();
-        let mut it = start;
-        loop {
-            let w = self.items[it as usize].lower;
-            if walk.last() != Some(&w) {
-                walk.push(w);
-            }
-            it = self.items[it as usize].next;
-            if it == start {
-                break;
-            }
-        }
-        while walk.len() > 1 && walk.first() == walk.last() {
-            walk.pop();
-        }
-        walk
     }
 
     /// The orientation argument of the module docs, checked: a lower run's edges are
@@ -476,19 +479,11 @@ impl<'a> Sweep<'a> {
         }
         let start = self.items[first as usize].prev;
         let c = self.items[e as usize].contour;
-        // The tracked edge of a lifted path may be consumed here: the path steps up to v.
-        let mut advanced = NIL;
-        if self.lifting.is_some() || cfg!(debug_assertions) {
+        self.hook
+            .regular(v, Level { items: &self.items }, first, low.len);
+        if cfg!(debug_assertions) {
             let mut it = first;
             for _ in 0..low.len {
-                if let Some(l) = &mut self.lifting {
-                    let a = l.tracker_of[it as usize];
-                    if a != NIL {
-                        l.tracker_of[it as usize] = NIL;
-                        l.paths[a as usize].push(v);
-                        advanced = a;
-                    }
-                }
                 it = self.items[it as usize].next;
             }
             self.debug_check_run(v, low, start, it);
@@ -497,7 +492,7 @@ impl<'a> Sweep<'a> {
         // as far as those go: the items stay linked to each other and keep their contour.
         let base = self.link_start[v as usize] as usize;
         let d = self.ring(v).len();
-        let (mut it, mut prev, mut ufirst) = (first, start, NIL);
+        let (mut it, mut prev) = (first, start);
         for k in 0..up.len {
             let w = self.link[base + wrap(up.start + up.len - 1 - k, d)];
             // Listed at w, which finds it when it sweeps its lower star.
@@ -516,9 +511,10 @@ impl<'a> Sweep<'a> {
                 fresh
             };
             self.entry[slot] = item + 1;
-            if k == 0 {
-                ufirst = item;
-            }
+            debug_assert!(
+                k > 0 || item == first,
+                "the hook's contract: first stays first"
+            );
             prev = item;
         }
         for _ in up.len..low.len {
@@ -531,11 +527,6 @@ impl<'a> Sweep<'a> {
         self.link(prev, end);
         let size = &mut self.contours[c as usize].size;
         *size = *size + up.len as u32 - low.len as u32;
-        if advanced != NIL {
-            let l = self.lifting.as_mut().unwrap();
-            l.tracked[advanced as usize] = ufirst;
-            l.tracker_of[ufirst as usize] = advanced;
-        }
     }
 
     fn saddle(&mut self, v: u32, lows: &[Run], ups: &[Run]) {
@@ -689,53 +680,13 @@ impl<'a> Sweep<'a> {
         new
     }
 
-    /// Arc `arc` ends at critical vertex `v`; `star_item` is an edge of `v` in its contour.
-    /// Completes the arc's lifted path to `v`: if the tracked edge runs into `v` the path just
-    /// steps up; otherwise it follows the contour's lower shadow to `v`'s star first.
-    fn end_arc(&mut self, v: u32, arc: u32, _star_item: u32) {
-        let Some(l) = self.lifting.as_ref() else {
-            return;
-        };
-        if !l.path_wanted(arc) {
-            return;
-        }
-        let t = l.tracked[arc as usize];
-        let mut tail: Vec<u32> = Vec::new();
-        let mut it = t;
-        while self.items[it as usize].upper != v {
-            it = self.items[it as usize].next;
-            tail.push(self.items[it as usize].lower);
-        }
-        let l = self.lifting.as_mut().unwrap();
-        l.tracker_of[t as usize] = NIL;
-        l.tracked[arc as usize] = NIL;
-        let path = &mut l.paths[arc as usize];
-        for w in tail {
-            if path.last() != Some(&w) {
-                path.push(w);
-            }
-        }
-        path.push(v);
+    fn end_arc(&mut self, v: u32, arc: u32, star_item: u32) {
+        let level = Level { items: &self.items };
+        self.hook.arc_ends(v, arc, level, star_item);
     }
 
-    /// Arc `arc` starts at `v` with a contour through `item` (an upper star edge of `v`).
     fn start_arc(&mut self, v: u32, arc: u32, item: u32) {
-        let dual = match &self.lifting {
-            Some(l) if l.want_dual.get(arc as usize).copied().unwrap_or(false) => {
-                Some(self.shadow(item))
-            }
-            _ => None,
-        };
-        let Some(l) = self.lifting.as_mut() else {
-            return;
-        };
-        if let Some(d) = dual {
-            l.duals[arc as usize] = d;
-        }
-        if l.path_wanted(arc) {
-            l.paths[arc as usize] = vec![v];
-            l.tracked[arc as usize] = item;
-            l.tracker_of[item as usize] = arc;
-        }
+        let level = Level { items: &self.items };
+        self.hook.arc_starts(v, arc, level, item);
     }
 }

@@ -81,7 +81,7 @@ fn lifted_and_dual_loops_are_a_basis_of_h1() {
             let name = format!("{} g{} {dir:?}", shape.name, shape.genus);
             // In the direction's sweep order, as the pipeline extracts it.
             let surface = Surface::extract_ordered(&mesh, &labels, 0, "t".as_ref(), dir).unwrap();
-            let (graph, _, _) = sweep::run(&surface, None);
+            let (graph, _) = sweep::run(&surface);
             let cycles = loops::cycle_basis(&graph);
             assert_eq!(cycles.len(), shape.genus as usize, "{name}");
             let initial = loops::lift(&surface, &graph, &cycles);

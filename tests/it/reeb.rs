@@ -32,7 +32,7 @@ fn check(name: &str, mesh: &Mesh) {
     for dir in directions() {
         let s = &Surface::extract_ordered(mesh, &labels, 0, name.as_ref(), dir).unwrap();
         assert!(reeb::in_sweep_order(s, dir), "{name} along {dir:?}");
-        let (graph, stats, _) = sweep::run(s, None);
+        let (graph, stats) = sweep::run(s);
         assert_eq!(
             graph.cycle_rank(),
             s.genus() as i64,

@@ -196,7 +196,7 @@ fn loops(file: &std::path::Path, reeb_only: bool) -> hantun::Result<()> {
     .swap_remove(0);
     lap("components + sort + surface", f);
     // Local ids are sweep positions: the sweep walks them in order.
-    let (graph, stats, _) = reeb::sweep::run(&surface, None);
+    let (graph, stats) = reeb::sweep::run(&surface);
     lap("step 1: sweep (Reeb graph)", f);
     let reeb_stage = start.elapsed().as_secs_f64();
     let reeb_cpu = cpu_seconds() - cpu_start;
