@@ -240,3 +240,64 @@ impl<'a> Lines<'a> {
 fn memchr_newline(b: &[u8]) -> usize {
     b.iter().position(|&c| c == b'\n').unwrap_or(b.len())
 }
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    /// The OFF text of a mesh, written by hand here: the format as the module docs give it.
+    fn write_off(points: &[[f64; 3]], faces: &[Vec<u32>]) -> String {
+        let mut s = format!("OFF\n# a comment\n{} {} 0\n", points.len(), faces.len());
+        for p in points {
+            s += &format!("{} {} {}\n", p[0], p[1], p[2]);
+        }
+        for f in faces {
+            s += &f.len().to_string();
+            for v in f {
+                s += &format!(" {v}");
+            }
+            s += "\n";
+        }
+        s
+    }
+
+    proptest! {
+        /// Any mesh written as OFF reads back as its points and its polygons fanned from
+        /// their first corners.
+        #[test]
+        fn off_reads_back_what_was_written(
+            points in proptest::collection::vec(
+                (-1000i32..1000, -1000i32..1000, -1000i32..1000), 3..20),
+            faces in proptest::collection::vec(
+                proptest::collection::vec(any::<prop::sample::Index>(), 3..7), 0..20),
+        ) {
+            // Quarters: exact in decimal, so the text round trip is exact.
+            let points: Vec<[f64; 3]> = points
+                .iter()
+                .map(|&(x, y, z)| [x as f64 / 4.0, y as f64 / 4.0, z as f64 / 4.0])
+                .collect();
+            let faces: Vec<Vec<u32>> = faces
+                .iter()
+                .map(|f| f.iter().map(|i| i.index(points.len()) as u32).collect())
+                .collect();
+            let text = write_off(&points, &faces);
+            let mesh = parse(text.as_bytes(), "t.off".as_ref(), &Store::in_memory()).unwrap();
+            prop_assert_eq!(mesh.positions.to_vec(), points);
+            prop_assert_eq!(mesh.polygons, faces.len() as u64);
+            let fans: Vec<[u32; 3]> = faces
+                .iter()
+                .flat_map(|f| (1..f.len() - 1).map(move |k| [f[0], f[k], f[k + 1]]))
+                .collect();
+            prop_assert_eq!(mesh.triangles.to_vec(), fans);
+        }
+    }
+
+    #[test]
+    fn a_face_past_the_vertices_is_refused() {
+        let text = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n";
+        let err = parse(text.as_bytes(), "t.off".as_ref(), &Store::in_memory()).unwrap_err();
+        assert!(err.to_string().contains("face"), "{err}");
+    }
+}

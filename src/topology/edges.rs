@@ -99,3 +99,81 @@ impl EdgeTable {
             .map(|w| &self.half_edges[w[0] as usize..w[1] as usize])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use proptest::prelude::*;
+
+    use super::*;
+
+    /// A side as the naive twin lists it: (face, slot, forward).
+    type Side = (u32, u8, bool);
+
+    /// The naive twin: every side of every kept triangle, grouped by its vertex pair in a
+    /// map, each group in the order of (face, slot).
+    fn naive(
+        faces: &[[VertexId; 3]],
+        keep: impl Fn(usize) -> bool,
+    ) -> BTreeMap<(u32, u32), Vec<Side>> {
+        let mut map: BTreeMap<(u32, u32), Vec<Side>> = BTreeMap::new();
+        for (f, t) in faces.iter().enumerate() {
+            if !keep(f) {
+                continue;
+            }
+            for s in 0..3 {
+                let (a, b) = (t[s], t[(s + 1) % 3]);
+                map.entry((a.min(b), a.max(b)))
+                    .or_default()
+                    .push((f as u32, s as u8, a < b));
+            }
+        }
+        map
+    }
+
+    fn triangles() -> impl Strategy<Value = Vec<[VertexId; 3]>> {
+        proptest::collection::vec((0u32..9, 0u32..9, 0u32..9), 0..40).prop_map(|ts| {
+            ts.into_iter()
+                .filter(|&(a, b, c)| a != b && b != c && a != c)
+                .map(|(a, b, c)| [a, b, c])
+                .collect()
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn table_groups_the_sides_as_a_map_does(faces in triangles(), parity in 0usize..3) {
+            let keep = |f: usize| parity == 2 || f % 2 == parity;
+            let table = EdgeTable::build(&faces, keep);
+            let map = naive(&faces, keep);
+            prop_assert_eq!(table.len(), map.len());
+            prop_assert_eq!(table.is_empty(), map.is_empty());
+            // Edges in increasing (lo, hi), each with its sides in (face, slot) order.
+            for (e, ((lo, hi), sides)) in map.iter().enumerate() {
+                let got: Vec<Side> = table
+                    .sides(e)
+                    .iter()
+                    .map(|h| {
+                        assert_eq!((h.lo(), h.hi()), (*lo, *hi));
+                        (h.face, h.slot, h.forward)
+                    })
+                    .collect();
+                prop_assert_eq!(&got, sides);
+            }
+            prop_assert_eq!(table.iter().count(), map.len());
+        }
+    }
+
+    #[test]
+    fn a_tetrahedron_has_six_edges_of_two_sides() {
+        let faces = [[0, 1, 2], [0, 3, 1], [1, 3, 2], [0, 2, 3]];
+        let table = EdgeTable::build(&faces, |_| true);
+        assert_eq!(table.len(), 6);
+        for sides in table.iter() {
+            assert_eq!(sides.len(), 2);
+            // Consistently oriented: the two sides run in opposite directions.
+            assert_ne!(sides[0].forward, sides[1].forward);
+        }
+    }
+}
