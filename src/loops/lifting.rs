@@ -202,3 +202,61 @@ pub fn lift(surface: &Surface, graph: &ReebGraph, cycles: &[ReebCycle]) -> Initi
         stats,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::annotation::Annotation;
+    use crate::loops::cycle_basis;
+    use crate::reeb::testing::{surface, torus};
+    use crate::reeb::DEFAULT_DIRECTION;
+
+    /// The lifted loop and the dual loop of a torus: closed walks of its edges whose homology
+    /// classes, by the tree-cotree annotation (not the sweep), are nonzero and distinct, so
+    /// that together they are a basis of H1; and the dual lies below its saddle.
+    #[test]
+    fn a_torus_lifts_to_a_basis_of_its_homology() {
+        for (m, n, dir) in [
+            (9, 5, DEFAULT_DIRECTION),
+            (12, 4, [0.0, 0.6, 0.8]),
+            (7, 6, [0.8, 0.0, -0.6]),
+        ] {
+            let mesh = torus(m, n);
+            let s = surface(&mesh, dir);
+            let (graph, _) = sweep::run(&s);
+            let cycles = cycle_basis(&graph);
+            assert_eq!(cycles.len(), 1);
+            let loops = lift(&s, &graph, &cycles);
+            assert_eq!(loops.saddles.len(), 1);
+            // The input triangles in local ids.
+            let mut local = vec![0u32; mesh.vertex_count()];
+            for (l, &g) in s.global.iter().enumerate() {
+                local[g as usize] = l as u32;
+            }
+            let triangles: Vec<[u32; 3]> = mesh
+                .triangles
+                .iter()
+                .map(|t| t.map(|v| local[v as usize]))
+                .collect();
+            let annotation = Annotation::new(s.vertex_count(), &triangles);
+            assert_eq!(annotation.genus(), 1);
+            let lifted = annotation
+                .walk_class(&loops.lifted[0])
+                .expect("a closed walk");
+            let dual = annotation
+                .walk_class(&loops.dual[0])
+                .expect("a closed walk");
+            assert!(
+                lifted.iter().any(|&w| w != 0),
+                "{m}x{n}: lifted loop is not null"
+            );
+            assert!(
+                dual.iter().any(|&w| w != 0),
+                "{m}x{n}: dual loop is not null"
+            );
+            assert_ne!(lifted, dual, "{m}x{n}: the two loops are independent");
+            let saddle = loops.saddles[0];
+            assert!(loops.dual[0].iter().all(|&v| v <= saddle), "{m}x{n}");
+        }
+    }
+}

@@ -119,3 +119,89 @@ pub fn cycle_basis(graph: &ReebGraph) -> Vec<ReebCycle> {
     cycles.sort_by_key(|c| (weight(c.arc), c.arc));
     cycles
 }
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::reeb::{NodeKind, ReebArc, ReebNode};
+
+    /// A connected graph: node `i` at height `i`, a tree of arcs from each node to a lower
+    /// one, and extra arcs between any two distinct nodes (parallel arcs allowed, as in Reeb
+    /// graphs).
+    fn graphs() -> impl Strategy<Value = ReebGraph> {
+        (2usize..10)
+            .prop_flat_map(|n| {
+                (
+                    Just(n),
+                    proptest::collection::vec(any::<prop::sample::Index>(), n - 1),
+                    proptest::collection::vec((0..n, 0..n), 0..8),
+                )
+            })
+            .prop_map(|(n, parents, extra)| {
+                let nodes = (0..n as u32)
+                    .map(|v| ReebNode {
+                        vertex: v,
+                        kind: NodeKind::Saddle,
+                    })
+                    .collect();
+                let mut arcs: Vec<ReebArc> = parents
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| ReebArc {
+                        lo: p.index(i + 1) as u32,
+                        hi: i as u32 + 1,
+                    })
+                    .collect();
+                for (a, b) in extra {
+                    if a != b {
+                        arcs.push(ReebArc {
+                            lo: a.min(b) as u32,
+                            hi: a.max(b) as u32,
+                        });
+                    }
+                }
+                ReebGraph { nodes, arcs }
+            })
+    }
+
+    proptest! {
+        #[test]
+        fn cycles_are_closed_and_their_tree_is_a_maximum_one(graph in graphs()) {
+            let cycles = cycle_basis(&graph);
+            prop_assert_eq!(cycles.len() as i64, graph.cycle_rank());
+            let weight = |a: u32| graph.nodes[graph.arcs[a as usize].lo as usize].vertex;
+            let mut left_out: Vec<u32> = cycles.iter().map(|c| c.arc).collect();
+            left_out.sort_unstable();
+            left_out.dedup();
+            prop_assert_eq!(left_out.len(), cycles.len(), "distinct left-out arcs");
+            for c in &cycles {
+                prop_assert_eq!(c.arcs[0], (c.arc, true));
+                // A closed walk: each arc starts where the one before it ended.
+                let start = graph.arcs[c.arc as usize].lo;
+                let mut at = start;
+                for &(a, up) in &c.arcs {
+                    let arc = graph.arcs[a as usize];
+                    let (from, to) = if up { (arc.lo, arc.hi) } else { (arc.hi, arc.lo) };
+                    prop_assert_eq!(from, at);
+                    at = to;
+                }
+                prop_assert_eq!(at, start);
+                // The rest are tree arcs, each used once, none lighter than the left-out
+                // arc (the cycle property of a maximum spanning tree).
+                let mut rest: Vec<u32> = c.arcs[1..].iter().map(|&(a, _)| a).collect();
+                for &a in &rest {
+                    prop_assert!(left_out.binary_search(&a).is_err());
+                    prop_assert!(weight(a) >= weight(c.arc));
+                }
+                let n = rest.len();
+                rest.sort_unstable();
+                rest.dedup();
+                prop_assert_eq!(rest.len(), n);
+            }
+            // Sorted by the height of their lowest vertex.
+            prop_assert!(cycles.windows(2).all(|w| weight(w[0].arc) <= weight(w[1].arc)));
+        }
+    }
+}

@@ -690,3 +690,50 @@ impl<'a, H: SweepHook> Sweep<'a, '_, H> {
         self.hook.arc_starts(v, arc, level, item);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::super::testing::{local_edges, surface, torus};
+    use super::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// On tori of several grids and along random directions: one independent cycle, and
+        /// the minima and maxima found by the sweep are the vertices whose neighbours (by the
+        /// input triangles) are all above, or all below.
+        #[test]
+        fn a_torus_has_one_cycle_and_its_extrema_as_nodes(
+            m in 5usize..12,
+            n in 3usize..8,
+            d in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+        ) {
+            let len = (d.0 * d.0 + d.1 * d.1 + d.2 * d.2).sqrt();
+            prop_assume!(len > 0.1);
+            let dir = [d.0 / len, d.1 / len, d.2 / len];
+            let mesh = torus(m, n);
+            let s = surface(&mesh, dir);
+            let (graph, stats) = run(&s);
+            prop_assert_eq!(graph.cycle_rank(), 1);
+            let nv = s.vertex_count();
+            let (mut above, mut below) = (vec![true; nv], vec![true; nv]);
+            for (a, b) in local_edges(&mesh, &s) {
+                // a < b: b is above a (local ids are heights).
+                above[b as usize] = false;
+                below[a as usize] = false;
+            }
+            let count = |kind| graph.nodes.iter().filter(|x| x.kind == kind).count();
+            prop_assert_eq!(count(NodeKind::Minimum), above.iter().filter(|&&x| x).count());
+            prop_assert_eq!(count(NodeKind::Maximum), below.iter().filter(|&&x| x).count());
+            // Nodes in sweep order; every arc closed, and going up.
+            prop_assert!(graph.nodes.windows(2).all(|w| w[0].vertex < w[1].vertex));
+            for arc in &graph.arcs {
+                prop_assert!(arc.hi != NIL);
+                let (lo, hi) = (graph.nodes[arc.lo as usize], graph.nodes[arc.hi as usize]);
+                prop_assert!(lo.vertex < hi.vertex);
+            }
+            prop_assert!(stats.max_level_set > 0 && stats.max_level_set <= 3 * m * n);
+        }
+    }
+}
