@@ -578,3 +578,102 @@ pub fn weld(mesh: &mut Mesh) -> u64 {
     }
     pairs.len() as u64
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::{BTreeMap, BTreeSet};
+
+    use proptest::prelude::*;
+
+    use super::*;
+
+    /// Triangles over `nv` vertices, some degenerate, some repeated.
+    fn soups() -> impl Strategy<Value = (usize, Vec<[VertexId; 3]>)> {
+        (3usize..12).prop_flat_map(|nv| {
+            let v = 0..nv as VertexId;
+            (
+                Just(nv),
+                proptest::collection::vec(
+                    (v.clone(), v.clone(), v).prop_map(|(a, b, c)| [a, b, c]),
+                    0..30,
+                ),
+            )
+        })
+    }
+
+    fn mesh_of(nv: usize, triangles: &[[VertexId; 3]]) -> Mesh {
+        Mesh {
+            positions: (0..nv)
+                .map(|i| [i as f64, (i * i) as f64, 0.5])
+                .collect::<Vec<_>>()
+                .into(),
+            triangles: triangles.to_vec().into(),
+            polygons: triangles.len() as u64,
+        }
+    }
+
+    proptest! {
+        /// The counts of `analyze` against a naive twin: the edges in a set, the faces of
+        /// each edge counted in a map, components by a depth-first search over the faces.
+        #[test]
+        fn analyze_counts_as_a_naive_pass_does((nv, triangles) in soups()) {
+            let info = analyze(&mesh_of(nv, &triangles));
+            let kept: Vec<[VertexId; 3]> =
+                triangles.iter().copied().filter(|t| !is_degenerate(t)).collect();
+            let mut faces_of: BTreeMap<(VertexId, VertexId), usize> = BTreeMap::new();
+            let mut used = BTreeSet::new();
+            for t in &kept {
+                for s in 0..3 {
+                    let (a, b) = (t[s], t[(s + 1) % 3]);
+                    *faces_of.entry((a.min(b), a.max(b))).or_default() += 1;
+                    used.insert(a);
+                }
+            }
+            prop_assert_eq!(info.vertices, nv as u64);
+            prop_assert_eq!(info.faces, triangles.len() as u64);
+            prop_assert_eq!(info.degenerate_faces, (triangles.len() - kept.len()) as u64);
+            prop_assert_eq!(info.isolated_vertices, (nv - used.len()) as u64);
+            prop_assert_eq!(info.edges, faces_of.len() as u64);
+            let count = |f: &dyn Fn(usize) -> bool| faces_of.values().filter(|&&k| f(k)).count() as u64;
+            prop_assert_eq!(info.boundary_edges, count(&|k| k == 1));
+            prop_assert_eq!(info.non_manifold_edges, count(&|k| k > 2));
+            prop_assert_eq!(info.closed, count(&|k| k == 1) == 0);
+            // Components: faces joined through shared vertices, by a depth-first search.
+            let mut seen = vec![false; kept.len()];
+            let mut components = 0;
+            for start in 0..kept.len() {
+                if seen[start] {
+                    continue;
+                }
+                components += 1;
+                seen[start] = true;
+                let mut stack = vec![start];
+                while let Some(f) = stack.pop() {
+                    for g in 0..kept.len() {
+                        if !seen[g] && kept[g].iter().any(|v| kept[f].contains(v)) {
+                            seen[g] = true;
+                            stack.push(g);
+                        }
+                    }
+                }
+            }
+            prop_assert_eq!(info.components, components);
+            prop_assert_eq!(info.per_component.len() as u64, components);
+            let faces: u64 = info.per_component.iter().map(|c| c.faces).sum();
+            prop_assert_eq!(faces, kept.len() as u64);
+        }
+    }
+
+    /// A torus, built as a grid: closed, manifold, consistently oriented, genus 1.
+    #[test]
+    fn a_grid_torus_is_a_closed_surface_of_genus_one() {
+        let mesh = crate::reeb::testing::torus(7, 4);
+        let info = analyze(&mesh);
+        assert_eq!((info.vertices, info.edges, info.faces), (28, 84, 56));
+        assert!(info.closed && info.manifold && info.consistently_oriented);
+        assert_eq!(info.orientable, Some(true));
+        assert_eq!(info.euler_characteristic, 0);
+        assert_eq!(info.genus, Some(1));
+        assert_eq!(info.components, 1);
+    }
+}
