@@ -325,3 +325,115 @@ mod unnamed {
         ))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::{read_bytes, Format};
+    use crate::schema::{InputSummary, Loop, FORMAT};
+
+    /// An octahedron and a loops file of two handles (one of two walks) and a tunnel.
+    fn sample() -> (Vec<[f64; 3]>, Vec<[u32; 3]>, LoopsFile) {
+        let positions = vec![
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.5, 0.0],
+            [0.0, -1.5, 0.0],
+            [0.0, 0.0, 0.25],
+            [0.0, 0.0, -0.25],
+        ];
+        let triangles = vec![
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ];
+        let lp = |cycles: Vec<Vec<u32>>| Loop {
+            component: 0,
+            cycles,
+            length: 1.0,
+            simple: true,
+        };
+        let file = LoopsFile {
+            format: FORMAT,
+            input: InputSummary {
+                path: "octa.ply".into(),
+                vertices: 6,
+                faces: 8,
+            },
+            direction: [0.0, 0.0, 1.0],
+            components: Vec::new(),
+            handles: vec![
+                lp(vec![vec![0, 2, 1, 3]]),
+                lp(vec![vec![0, 4, 1], vec![2, 5, 3]]),
+            ],
+            tunnels: vec![lp(vec![vec![4, 2, 5]])],
+            warnings: Vec::new(),
+            holes: Vec::new(),
+            stats: None,
+        };
+        (positions, triangles, file)
+    }
+
+    #[test]
+    fn obj_lists_each_walk_edge_once_under_its_loop() {
+        let (positions, _, file) = sample();
+        let obj = file.to_obj(&positions);
+        // The vertices read back by the OBJ reader, exactly.
+        let mesh = read_bytes(obj.as_bytes(), "l.obj".as_ref(), Some(Format::Obj)).unwrap();
+        assert_eq!(mesh.positions.to_vec(), positions);
+        // The objects and their line elements, 1-based, written out by hand.
+        let lines: Vec<&str> = obj
+            .lines()
+            .filter(|l| l.starts_with("o ") || l.starts_with("l "))
+            .collect();
+        let expected = [
+            "o handle_0",
+            "l 1 3",
+            "l 3 2",
+            "l 2 4",
+            "l 4 1",
+            "o handle_1",
+            "l 1 5",
+            "l 5 2",
+            "l 2 1",
+            "l 3 6",
+            "l 6 4",
+            "l 4 3",
+            "o tunnel_0",
+            "l 5 3",
+            "l 3 6",
+            "l 6 5",
+        ];
+        assert_eq!(lines, expected);
+    }
+
+    #[test]
+    fn ply_reads_back_as_the_mesh_with_its_loop_edges_counted() {
+        let (positions, triangles, file) = sample();
+        let ply = file.to_ply(&positions, &triangles);
+        // The PLY reader skips the edge elements and gives back the surface.
+        let mesh = read_bytes(&ply, "l.ply".as_ref(), Some(Format::Ply)).unwrap();
+        assert_eq!(mesh.positions.to_vec(), positions);
+        assert_eq!(mesh.triangles.to_vec(), triangles);
+        let text = String::from_utf8_lossy(&ply);
+        assert!(text.contains("element edge 13\n"), "{text}");
+        assert!(text.contains("element loop_edge 13\n"));
+    }
+
+    #[test]
+    fn vtk_has_a_line_cell_per_loop_edge_and_its_data() {
+        let (positions, _, file) = sample();
+        let bytes = file.to_vtk(&positions).unwrap();
+        let vtk = String::from_utf8_lossy(&bytes);
+        assert!(vtk.contains("\nPOINTS 6 double\n"), "{vtk}");
+        // Thirteen edges (4 + 3 + 3 + 3), each a cell of 2 points: 3 numbers a cell.
+        assert!(vtk.contains("\nCELLS 13 39\n"), "{vtk}");
+        assert!(vtk.contains("\nCELL_TYPES 13\n"), "{vtk}");
+        assert!(vtk.contains("\nCELL_DATA 13\n"), "{vtk}");
+    }
+}
