@@ -180,3 +180,66 @@ fn resolve(
 fn number(tok: &[u8]) -> Option<f64> {
     std::str::from_utf8(tok).ok()?.parse::<f64>().ok()
 }
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    proptest! {
+        /// Faces written with every corner form (`i`, `i/t`, `i//n`, `i/t/n`, negative from
+        /// the end), among lines of other kinds, read back as their vertices fanned.
+        #[test]
+        fn obj_reads_back_faces_in_every_corner_form(
+            points in proptest::collection::vec(
+                (-1000i32..1000, -1000i32..1000, -1000i32..1000), 3..15),
+            faces in proptest::collection::vec(
+                proptest::collection::vec((any::<prop::sample::Index>(), 0usize..5), 3..6),
+                0..12),
+        ) {
+            let points: Vec<[f64; 3]> = points
+                .iter()
+                .map(|&(x, y, z)| [x as f64 / 8.0, y as f64 / 8.0, z as f64 / 8.0])
+                .collect();
+            let n = points.len();
+            let mut text = String::from("# made by hand\nmtllib x.mtl\no thing\n");
+            for p in &points {
+                text += &format!("v {} {} {}\nvn 0 0 1\n", p[0], p[1], p[2]);
+            }
+            text += "vt 0.5 0.5\ng part\ns off\n";
+            let mut expected: Vec<[u32; 3]> = Vec::new();
+            for f in &faces {
+                text += "f";
+                let ids: Vec<u32> = f.iter().map(|(i, _)| i.index(n) as u32).collect();
+                for (&id, &(_, form)) in ids.iter().zip(f) {
+                    let one = id as i64 + 1;
+                    text += &match form {
+                        0 => format!(" {one}"),
+                        1 => format!(" {one}/1"),
+                        2 => format!(" {one}//1"),
+                        3 => format!(" {one}/1/1"),
+                        _ => format!(" {}", one - n as i64 - 1),
+                    };
+                }
+                text += "\n";
+                for k in 1..ids.len() - 1 {
+                    expected.push([ids[0], ids[k], ids[k + 1]]);
+                }
+            }
+            let mesh = parse(text.as_bytes(), "t.obj".as_ref(), &Store::in_memory()).unwrap();
+            prop_assert_eq!(mesh.positions.to_vec(), points);
+            prop_assert_eq!(mesh.triangles.to_vec(), expected);
+            prop_assert_eq!(mesh.polygons, faces.len() as u64);
+        }
+    }
+
+    #[test]
+    fn a_corner_past_the_vertices_is_refused() {
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n";
+        let err = parse(text.as_bytes(), "t.obj".as_ref(), &Store::in_memory()).unwrap_err();
+        assert!(err.is_bad_input(), "{err}");
+        let text = "v 0 0 0\nf -1 -2 -3\n";
+        assert!(parse(text.as_bytes(), "t.obj".as_ref(), &Store::in_memory()).is_err());
+    }
+}

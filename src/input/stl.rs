@@ -246,3 +246,83 @@ fn parse_ascii(bytes: &[u8], path: &Path, store: &Store) -> Result<(Mesh, Welded
     }
     Ok(w.finish())
 }
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    fn binary(corners: &[[[f32; 3]; 3]]) -> Vec<u8> {
+        let mut b = vec![b' '; 80];
+        b.extend_from_slice(&(corners.len() as u32).to_le_bytes());
+        for t in corners {
+            b.extend_from_slice(&[0u8; 12]);
+            for c in t {
+                for x in c {
+                    b.extend_from_slice(&x.to_le_bytes());
+                }
+            }
+            b.extend_from_slice(&[0, 0]);
+        }
+        b
+    }
+
+    fn ascii(corners: &[[[f32; 3]; 3]]) -> String {
+        let mut s = String::from("solid t\n");
+        for t in corners {
+            s += "facet normal 0 0 1\nouter loop\n";
+            for c in t {
+                s += &format!("vertex {} {} {}\n", c[0], c[1], c[2]);
+            }
+            s += "endloop\nendfacet\n";
+        }
+        s + "endsolid t\n"
+    }
+
+    proptest! {
+        /// A soup over a few positions, binary and ASCII: the corners welded into vertices
+        /// numbered by first appearance, as a naive pass over the corners numbers them.
+        #[test]
+        fn stl_welds_corners_in_order_of_first_appearance(
+            corners in proptest::collection::vec(
+                proptest::collection::vec((0u8..4, 0u8..3, 0u8..2), 3), 1..20),
+        ) {
+            let soup: Vec<[[f32; 3]; 3]> = corners
+                .iter()
+                .map(|t| {
+                    let c = |k: usize| [t[k].0 as f32 * 0.5, t[k].1 as f32, t[k].2 as f32 + 0.25];
+                    [c(0), c(1), c(2)]
+                })
+                .collect();
+            let mut ids: Vec<[f32; 3]> = Vec::new();
+            let mut expected: Vec<[u32; 3]> = Vec::new();
+            for t in &soup {
+                expected.push(t.map(|c| match ids.iter().position(|&p| p == c) {
+                    Some(i) => i as u32,
+                    None => {
+                        ids.push(c);
+                        ids.len() as u32 - 1
+                    }
+                }));
+            }
+            let points: Vec<[f64; 3]> = ids.iter().map(|p| p.map(f64::from)).collect();
+            let store = Store::in_memory();
+            let text = ascii(&soup);
+            for bytes in [binary(&soup), text.into_bytes()] {
+                let (mesh, welded) = parse(&bytes, "t.stl".as_ref(), &store).unwrap();
+                prop_assert_eq!(welded.corners, 3 * soup.len() as u64);
+                prop_assert_eq!(welded.vertices, ids.len() as u64);
+                prop_assert_eq!(mesh.positions.to_vec(), points.clone());
+                prop_assert_eq!(mesh.triangles.to_vec(), expected.clone());
+            }
+        }
+    }
+
+    #[test]
+    fn a_binary_file_shorter_than_its_count_is_refused() {
+        let mut b = binary(&[[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]; 2]);
+        b.truncate(b.len() - 10);
+        assert!(parse(&b, "t.stl".as_ref(), &Store::in_memory()).is_err());
+    }
+}
