@@ -98,3 +98,66 @@ pub(super) fn draw_legend(
         [110, 110, 110],
     );
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Image pixels of `color`.
+    fn count(image: &Image, color: [u8; 3]) -> usize {
+        image.rgb.chunks(3).filter(|p| *p == color).count()
+    }
+
+    /// Font pixels set in `text`, from the glyph table.
+    fn ink(text: &str) -> usize {
+        text.chars()
+            .map(|c| {
+                font::glyph(c)
+                    .iter()
+                    .map(|b| b.count_ones() as usize)
+                    .sum::<usize>()
+            })
+            .sum()
+    }
+
+    #[test]
+    fn the_legend_stays_in_its_strip_with_a_swatch_per_family_and_its_text() {
+        let white = [255, 255, 255];
+        for s in [1, 2, 3] {
+            let strip = (font::HEIGHT + 6) * s;
+            // Wide enough for the whole legend at every scale (it is clipped at the edge).
+            let (w, h) = (2000, 40 + strip as u32);
+            let mut image = Image::new(w, h, white);
+            draw_legend(&mut image, s, strip, 1, 3, Some(2));
+            // Nothing above the strip.
+            for y in 0..h - strip as u32 {
+                for x in 0..w {
+                    assert_eq!(image.pixel(x, y), white, "scale {s}: ({x}, {y})");
+                }
+            }
+            // One full swatch of each family's color.
+            let swatch = font::HEIGHT * s;
+            assert_eq!(count(&image, HANDLE_COLOR), swatch * swatch, "scale {s}");
+            assert_eq!(count(&image, TUNNEL_COLOR), swatch * swatch, "scale {s}");
+            // The labels' and the note's ink, each font pixel an s x s square.
+            let dark = ink("1 handle") + ink("3 tunnels") + ink("genus 2");
+            assert_eq!(count(&image, [40, 40, 40]), dark * s * s, "scale {s}");
+            let grey = ink("behind the surface");
+            assert_eq!(count(&image, [110, 110, 110]), grey * s * s, "scale {s}");
+        }
+    }
+
+    #[test]
+    fn the_strip_grows_with_the_image_and_vanishes_without_a_legend() {
+        let mut options = RenderOptions {
+            height: 100,
+            legend: true,
+            ..Default::default()
+        };
+        assert_eq!(legend_height(&options), (font::HEIGHT + 6) as u32);
+        options.height = 1000;
+        assert_eq!(legend_height(&options), 3 * (font::HEIGHT + 6) as u32);
+        options.legend = false;
+        assert_eq!(legend_height(&options), 0);
+    }
+}
