@@ -240,3 +240,75 @@ pub fn reroute(
     *walk = out;
     true
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeSet;
+
+    use super::*;
+    use crate::topology::analyze;
+
+    /// A grid torus with its first grid square (two triangles, corners 0, n, n + 1, 1)
+    /// taken out: one hole of four rim vertices.
+    fn holed(m: usize, n: usize) -> Mesh {
+        let torus = crate::reeb::testing::torus(m, n);
+        Mesh {
+            positions: torus.positions.clone(),
+            triangles: torus.triangles[2..].to_vec().into(),
+            polygons: torus.polygons - 2,
+        }
+    }
+
+    #[test]
+    fn a_sealed_hole_closes_the_surface_and_keeps_its_genus() {
+        let (m, n) = (6, 4);
+        let mesh = holed(m, n);
+        let holes = boundary_loops(&mesh, "t".as_ref()).unwrap();
+        assert_eq!(holes.len(), 1);
+        let rim: BTreeSet<VertexId> = holes[0].rim.iter().copied().collect();
+        let square = [0, 1, n as VertexId, n as VertexId + 1];
+        assert_eq!(rim, square.into_iter().collect());
+        let before = analyze(&mesh);
+        assert_eq!((before.boundary_edges, before.closed), (4, false));
+        let (sealed, seals) = seal(&mesh, &holes);
+        assert_eq!(seals.first as usize, m * n);
+        let after = analyze(&sealed);
+        assert!(after.closed && after.manifold && after.consistently_oriented);
+        assert_eq!(after.genus, Some(1));
+        assert_eq!(after.vertices as usize, m * n + 1);
+        assert_eq!(after.faces as usize, 2 * m * n - 2 + 4);
+    }
+
+    #[test]
+    fn a_walk_through_a_seal_is_rerouted_along_input_edges() {
+        let (m, n) = (6, 4);
+        let mesh = holed(m, n);
+        let holes = boundary_loops(&mesh, "t".as_ref()).unwrap();
+        let (sealed, seals) = seal(&mesh, &holes);
+        let s = seals.first;
+        let mut edges = BTreeSet::new();
+        for t in mesh.triangles.iter() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                edges.insert((a.min(b), a.max(b)));
+            }
+        }
+        // Opposite corners 0 and n + 1 of the square through the seal, then along the ring
+        // i = 1 (n + 1, ..., 2n - 1, n) and back to 0.
+        let n32 = n as VertexId;
+        let mut walk: Vec<VertexId> = vec![0, s];
+        walk.extend((1..n32).map(|j| n32 + j));
+        walk.push(n32);
+        let positions = sealed.positions.to_vec();
+        assert!(reroute(&mut walk, &seals, &holes, &positions));
+        assert!(walk.iter().all(|&v| !seals.is_seal(v)), "{walk:?}");
+        for k in 0..walk.len() {
+            let (a, b) = (walk[k], walk[(k + 1) % walk.len()]);
+            assert!(edges.contains(&(a.min(b), a.max(b))), "{walk:?}: {a}-{b}");
+        }
+        // A walk without a seal is left alone.
+        let mut plain = vec![0, n32, n32 + 1, 1];
+        assert!(!reroute(&mut plain, &seals, &holes, &positions));
+        assert_eq!(plain, vec![0, n32, n32 + 1, 1]);
+    }
+}
