@@ -8,14 +8,16 @@
 //! 2g loops are a basis of H1(M) (property L0 of the paper).
 //!
 //! A second sweep collects the paths and contours, since only after the first one is it known
-//! which arcs and saddles they belong to.
+//! which arcs and saddles they belong to: the sweep reports its events to a hook, and the
+//! lifting that turns them into paths and contours lives here (`lifting.rs`).
 
 pub mod classify;
+mod lifting;
 pub mod walk;
 
-use crate::reeb::sweep::{self, Lifting, SweepStats};
+pub use lifting::{lift, InitialLoops};
+
 use crate::reeb::ReebGraph;
-use crate::topology::surface::Surface;
 use crate::topology::unionfind::UnionFind;
 
 /// One canonical cycle of the Reeb graph: the left-out arc and the tree path that closes it.
@@ -118,57 +120,88 @@ pub fn cycle_basis(graph: &ReebGraph) -> Vec<ReebCycle> {
     cycles
 }
 
-/// The loops of Step 3 for one surface.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct InitialLoops {
-    /// The lowest vertex `p_i` of each cycle (an up-fork saddle), in increasing height.
-    pub saddles: Vec<u32>,
-    /// The lifted loops `gamma_i`, closed walks of local vertex ids.
-    pub lifted: Vec<Vec<u32>>,
-    /// The dual loops `gamma_bar_i`, closed walks beside the contour just above `p_i`.
-    pub dual: Vec<Vec<u32>>,
-    /// Figures of the second sweep.
-    pub stats: SweepStats,
-}
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
 
-/// Step 3: lifts `cycles` to the surface and finds their dual contours, by a second sweep
-/// in the surface's sweep order.
-pub fn lift(surface: &Surface, graph: &ReebGraph, cycles: &[ReebCycle]) -> InitialLoops {
-    let mut want_path = vec![false; graph.arcs.len()];
-    let mut want_dual = vec![false; graph.arcs.len()];
-    for c in cycles {
-        want_dual[c.arc as usize] = true;
-        for &(a, _) in &c.arcs {
-            want_path[a as usize] = true;
-        }
-    }
-    let (_, stats, lifting) = sweep::run(surface, Some(Lifting::new(want_path, want_dual)));
-    let lifting = lifting.expect("the sweep returns what it was given");
-    let mut lifted = Vec::with_capacity(cycles.len());
-    let mut dual = Vec::with_capacity(cycles.len());
-    let mut saddles = Vec::with_capacity(cycles.len());
-    for c in cycles {
-        let mut w: Vec<u32> = Vec::new();
-        for &(a, up) in &c.arcs {
-            let path = &lifting.paths[a as usize];
-            let mut piece: Vec<u32> = path.clone();
-            if !up {
-                piece.reverse();
-            }
-            for v in piece {
-                if w.last() != Some(&v) {
-                    w.push(v);
+    use super::*;
+    use crate::reeb::{NodeKind, ReebArc, ReebNode};
+
+    /// A connected graph: node `i` at height `i`, a tree of arcs from each node to a lower
+    /// one, and extra arcs between any two distinct nodes (parallel arcs allowed, as in Reeb
+    /// graphs).
+    fn graphs() -> impl Strategy<Value = ReebGraph> {
+        (2usize..10)
+            .prop_flat_map(|n| {
+                (
+                    Just(n),
+                    proptest::collection::vec(any::<prop::sample::Index>(), n - 1),
+                    proptest::collection::vec((0..n, 0..n), 0..8),
+                )
+            })
+            .prop_map(|(n, parents, extra)| {
+                let nodes = (0..n as u32)
+                    .map(|v| ReebNode {
+                        vertex: v,
+                        kind: NodeKind::Saddle,
+                    })
+                    .collect();
+                let mut arcs: Vec<ReebArc> = parents
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| ReebArc {
+                        lo: p.index(i + 1) as u32,
+                        hi: i as u32 + 1,
+                    })
+                    .collect();
+                for (a, b) in extra {
+                    if a != b {
+                        arcs.push(ReebArc {
+                            lo: a.min(b) as u32,
+                            hi: a.max(b) as u32,
+                        });
+                    }
                 }
-            }
-        }
-        lifted.push(walk::reduce(w));
-        dual.push(walk::reduce(lifting.duals[c.arc as usize].clone()));
-        saddles.push(graph.nodes[graph.arcs[c.arc as usize].lo as usize].vertex);
+                ReebGraph { nodes, arcs }
+            })
     }
-    InitialLoops {
-        saddles,
-        lifted,
-        dual,
-        stats,
+
+    proptest! {
+        #[test]
+        fn cycles_are_closed_and_their_tree_is_a_maximum_one(graph in graphs()) {
+            let cycles = cycle_basis(&graph);
+            prop_assert_eq!(cycles.len() as i64, graph.cycle_rank());
+            let weight = |a: u32| graph.nodes[graph.arcs[a as usize].lo as usize].vertex;
+            let mut left_out: Vec<u32> = cycles.iter().map(|c| c.arc).collect();
+            left_out.sort_unstable();
+            left_out.dedup();
+            prop_assert_eq!(left_out.len(), cycles.len(), "distinct left-out arcs");
+            for c in &cycles {
+                prop_assert_eq!(c.arcs[0], (c.arc, true));
+                // A closed walk: each arc starts where the one before it ended.
+                let start = graph.arcs[c.arc as usize].lo;
+                let mut at = start;
+                for &(a, up) in &c.arcs {
+                    let arc = graph.arcs[a as usize];
+                    let (from, to) = if up { (arc.lo, arc.hi) } else { (arc.hi, arc.lo) };
+                    prop_assert_eq!(from, at);
+                    at = to;
+                }
+                prop_assert_eq!(at, start);
+                // The rest are tree arcs, each used once, none lighter than the left-out
+                // arc (the cycle property of a maximum spanning tree).
+                let mut rest: Vec<u32> = c.arcs[1..].iter().map(|&(a, _)| a).collect();
+                for &a in &rest {
+                    prop_assert!(left_out.binary_search(&a).is_err());
+                    prop_assert!(weight(a) >= weight(c.arc));
+                }
+                let n = rest.len();
+                rest.sort_unstable();
+                rest.dedup();
+                prop_assert_eq!(rest.len(), n);
+            }
+            // Sorted by the height of their lowest vertex.
+            prop_assert!(cycles.windows(2).all(|w| weight(w[0].arc) <= weight(w[1].arc)));
+        }
     }
 }
