@@ -46,23 +46,27 @@ struct Node {
 /// beat a radix heap by a fifth (a radix heap moves an item once per bucket it falls
 /// through, and float keys spread over the 52 mantissa bits).
 #[derive(Default)]
-struct Heap(std::collections::BinaryHeap<std::cmp::Reverse<(u64, u32)>>);
+struct Heap(std::collections::BinaryHeap<std::cmp::Reverse<u128>>);
 
 impl Heap {
     fn clear(&mut self) {
         self.0.clear();
     }
 
+    /// The key is the distance's bits over the vertex id: one integer comparison orders by
+    /// distance, then by id.
     #[inline]
     fn push(&mut self, dist: f64, v: u32) {
         debug_assert!(dist >= 0.0);
-        self.0.push(std::cmp::Reverse((dist.to_bits(), v)));
+        self.0.push(std::cmp::Reverse(
+            (dist.to_bits() as u128) << 32 | v as u128,
+        ));
     }
 
     #[inline]
     fn pop(&mut self) -> Option<(f64, u32)> {
-        let std::cmp::Reverse((k, v)) = self.0.pop()?;
-        Some((f64::from_bits(k), v))
+        let std::cmp::Reverse(k) = self.0.pop()?;
+        Some((f64::from_bits((k >> 32) as u64), k as u32))
     }
 }
 
