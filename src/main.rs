@@ -75,6 +75,20 @@ enum Command {
         /// these loops.
         #[arg(long)]
         weld: bool,
+        /// Bound on the process's anonymous memory, e.g. `128M`, `1G`, as for `hantun
+        /// loops`: the checker's tables of the mesh's size beyond 1/4 of it go to
+        /// memory-mapped spill files in the work directory (default: half the available
+        /// memory, at most 3/4 of the data limit `prlimit --data` sets).
+        #[arg(long, value_name = "SIZE", value_parser = hantun::storage::budget::parse_size)]
+        memory_budget: Option<u64>,
+        /// Directory for spill files (default: the system's temporary directory, `TMPDIR`
+        /// or `/tmp`). Spill files have no name: nothing is left in it, even after `kill -9`.
+        #[arg(long, value_name = "DIR")]
+        work_dir: Option<PathBuf>,
+        /// Print time, peak memory and the bytes spilled on stderr (the report is
+        /// unchanged).
+        #[arg(long)]
+        stats: bool,
     },
     /// Draw the loops on the mesh, shaded on the CPU, in several views around it, as a PNG:
     /// handles orange, tunnels blue, hidden parts faint; a legend gives the counts and the
@@ -107,7 +121,22 @@ fn main() -> ExitCode {
             json,
             format,
             weld,
-        } => cli::verify::run(&mesh, &loops, json, format, weld).and_then(|passed| {
+            memory_budget,
+            work_dir,
+            stats,
+        } => cli::verify::run(
+            &mesh,
+            &loops,
+            &cli::verify::VerifyOptions {
+                json,
+                format,
+                weld,
+                memory_budget,
+                work_dir,
+                stats,
+            },
+        )
+        .and_then(|passed| {
             if passed {
                 Ok(())
             } else {

@@ -1,39 +1,75 @@
-//! `hantun verify MESH LOOPS [--json]`: prints the library's [`Report`] for people or as
-//! JSON.
+//! `hantun verify MESH LOOPS [--json] [--memory-budget SIZE] [--work-dir DIR]`: prints the
+//! library's [`Report`] for people or as JSON.
+//!
+//! The mesh and the checker's tables live in one [`Store`], set up as `hantun loops` sets up
+//! its own ([`run::Options::store`]): the same budget, default and work directory, and the
+//! same refusal of a budget below the mesh's minimum, so that a check fits wherever the
+//! run it checks did.
 
 use std::fmt::Write as _;
 use std::io::{self, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use hantun::schema::ParsedLoops;
+use hantun::storage::{budget, Store};
 use hantun::verify::{self, Report};
-use hantun::{input, Error};
+use hantun::{input, run, Error};
 
 use super::{stdout_failure, Failure};
 
+/// The options of `hantun verify` besides its two files.
+pub struct VerifyOptions {
+    /// Print the report as JSON.
+    pub json: bool,
+    /// The mesh's format, when neither its first bytes nor its name tell.
+    pub format: Option<super::InputFormat>,
+    /// Merge vertices at identical positions first.
+    pub weld: bool,
+    /// The memory budget in bytes; `None` for the default of `hantun loops`.
+    pub memory_budget: Option<u64>,
+    /// The directory of spill files; `None` for the system's temporary directory.
+    pub work_dir: Option<PathBuf>,
+    /// Print time and memory figures on stderr.
+    pub stats: bool,
+}
+
 /// Reads both files, checks, prints; returns whether every component passed.
-pub fn run(
-    mesh: &Path,
-    loops: &Path,
-    json: bool,
-    format: Option<super::InputFormat>,
-    weld: bool,
-) -> Result<bool, Failure> {
+pub fn run(mesh: &Path, loops: &Path, o: &VerifyOptions) -> Result<bool, Failure> {
     if mesh.as_os_str() == "-" && loops.as_os_str() == "-" {
         return Err(Failure::Lib(Error::Loops {
             path: loops.into(),
             what: "the mesh and the loops cannot both come from standard input".into(),
         }));
     }
+    let start = Instant::now();
+    let options = run::Options {
+        format: o.format.map(input::Format::from),
+        weld: o.weld,
+        memory_budget: o.memory_budget,
+        work_dir: o.work_dir.clone(),
+        ..Default::default()
+    };
+    let store = options.store()?;
+    super::exit_on_interrupt();
     let file = ParsedLoops::read(loops)?;
-    let store = hantun::storage::Store::in_memory();
-    let (mut m, _) = input::read(mesh, format.map(input::Format::from), &store)?;
+    let (mut m, _) = input::read(mesh, options.format, &store)?;
+    store.check()?;
     input::require_faces(mesh, m.vertex_count(), m.triangles.len(), m.polygons)?;
-    if weld {
+    // A budget given below the mesh's minimum would cost without bound, as for `loops`.
+    if let Some(b) = options.memory_budget {
+        budget::require_minimum(b, m.vertex_count() as u64, m.triangles.len() as u64)?;
+    }
+    if options.weld {
         hantun::topology::weld(&mut m);
     }
-    let report = verify::verify(&m, &file)?;
-    let text = if json {
+    let report = verify::verify_in(&m, &file, &store)?;
+    // A spill file that the work directory could not hold ends the check before any report.
+    store.check()?;
+    if o.stats {
+        print_stats(&store, start);
+    }
+    let text = if o.json {
         let mut s = serde_json::to_string_pretty(&report)
             .map_err(|e| Failure::Lib(Error::Internal(format!("JSON encoding: {e}"))))?;
         s.push('\n');
@@ -45,6 +81,23 @@ pub fn run(
     out.write_all(text.as_bytes()).map_err(stdout_failure)?;
     out.flush().map_err(stdout_failure)?;
     Ok(report.passed)
+}
+
+/// The `--stats` line on stderr: time, peak memory, budget and what went to spill files.
+fn print_stats(store: &Store, start: Instant) {
+    let st = store.stats();
+    let mib = |b: u64| b as f64 / (1 << 20) as f64;
+    let _ = writeln!(
+        io::stderr(),
+        "hantun: stats: verify {:.3} s, {} threads, peak resident {:.0} MiB, budget {}, heap arrays at most {}, spilled {} (at most {} at once)",
+        start.elapsed().as_secs_f64(),
+        rayon::current_num_threads(),
+        mib(super::monitor::status_bytes("VmHWM:")),
+        store.budget().map_or("none".into(), budget::show_size),
+        budget::show_size(st.heap_peak),
+        budget::show_size(st.spilled),
+        budget::show_size(st.spilled_peak),
+    );
 }
 
 fn human(mesh: &Path, loops: &Path, r: &Report) -> String {

@@ -60,6 +60,7 @@ use serde::Serialize;
 use crate::annotation::{is_zero, kernel, rank, xor_into};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
+use crate::storage::Store;
 use crate::topology;
 
 use crate::schema::{Family, LoopSpec, ParsedLoops};
@@ -197,6 +198,18 @@ struct Walked {
 /// # Ok::<(), hantun::Error>(())
 /// ```
 pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
+    verify_in(mesh, file, &Store::in_memory())
+}
+
+/// [`verify`] with the checker's tables of the mesh's size (each surface, its annotation,
+/// normals and triangle grid) allocated from `store`, so that they spill to its work
+/// directory beyond its budget, as the arrays of `hantun loops` do. The report is the same
+/// for any store.
+///
+/// # Errors
+/// As [`verify`]. A spill file that could not be had is not among them: the caller asks
+/// [`Store::check`] afterwards, as `hantun loops` does.
+pub fn verify_in(mesh: &Mesh, file: &ParsedLoops, store: &Store) -> Result<Report> {
     let info = topology::analyze(mesh);
     let labels = topology::components(mesh);
     let nc = labels.count as usize;
@@ -205,7 +218,7 @@ pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
     let needed: Vec<bool> = (0..nc)
         .map(|c| info.per_component[c].genus.is_some_and(|g| g > 0) || referenced[c])
         .collect();
-    let (surfaces, local) = surfaces(mesh, &info, &labels, &needed)?;
+    let (surfaces, local) = surfaces(mesh, &info, &labels, &needed, store)?;
     let (walked, mut reports) = walk_loops(mesh, file, &surfaces, &local)?;
     classify_components(file, &surfaces, &walked, &mut reports)?;
 
@@ -523,6 +536,7 @@ fn surfaces(
     info: &topology::MeshInfo,
     labels: &topology::Components,
     needed: &[bool],
+    store: &Store,
 ) -> Result<(Vec<Option<Surface>>, Vec<u32>)> {
     let nc = labels.count as usize;
     let nv = mesh.positions.len();
@@ -555,7 +569,16 @@ fn surfaces(
                 return Ok(None);
             }
             let open = info.per_component[c].boundary_loops > 0;
-            Surface::new(&mesh.positions, verts, faces.into_iter(), &local, c, open).map(Some)
+            Surface::new(
+                store,
+                &mesh.positions,
+                verts,
+                faces.into_iter(),
+                &local,
+                c,
+                open,
+            )
+            .map(Some)
         })
         .collect::<Result<_>>()?;
     Ok((surfaces, local))
@@ -792,7 +815,7 @@ pub fn reference_loops(mesh: &Mesh, path: &std::path::Path) -> Result<ParsedLoop
         .iter()
         .map(|c| c.genus.is_some_and(|g| g > 0))
         .collect();
-    let (surfaces, _) = surfaces(mesh, &info, &labels, &needed)?;
+    let (surfaces, _) = surfaces(mesh, &info, &labels, &needed, &Store::in_memory())?;
     let mut loops = Vec::new();
     let mut counts = [0usize; 2];
     for (c, surf) in surfaces.iter().enumerate() {

@@ -4,6 +4,7 @@
 
 use crate::annotation::Annotation;
 use crate::error::{Error, Result};
+use crate::storage::Store;
 use crate::topology::unionfind::UnionFind;
 
 use super::geom::{self, cross, dot, norm, scale, sub, unit, Aabb, V3};
@@ -45,6 +46,7 @@ impl Surface {
     /// `local[v]` is the local id of global vertex `v` (valid for this component's
     /// vertices).
     pub fn new(
+        store: &Store,
         all_positions: &[V3],
         vertices: Vec<u32>,
         triangles: impl Iterator<Item = [u32; 3]>,
@@ -62,7 +64,7 @@ impl Surface {
         } else {
             0
         };
-        let ann = Annotation::new(positions.len(), &tris);
+        let ann = Annotation::new_in(store, positions.len(), &tris);
         let bbox = Aabb::of(&positions);
         if ann.genus() == 0 {
             // Nothing to push off: classes alone (all null) are needed.
@@ -347,6 +349,7 @@ fn orient(tris: &mut [[u32; 3]], ann: &Annotation) -> Result<(), ()> {
 pub(super) fn of_shape(s: &hantun_gen::Shape) -> Surface {
     let ids: Vec<u32> = (0..s.positions.len() as u32).collect();
     Surface::new(
+        &Store::in_memory(),
         &s.positions,
         ids.clone(),
         s.faces.iter().copied(),
@@ -404,8 +407,16 @@ mod tests {
             .map(|(_, t)| *t)
             .collect();
         let ids: Vec<u32> = (0..s.positions.len() as u32).collect();
-        let surf =
-            Surface::new(&s.positions, ids.clone(), faces.into_iter(), &ids, 0, true).unwrap();
+        let surf = Surface::new(
+            &Store::in_memory(),
+            &s.positions,
+            ids.clone(),
+            faces.into_iter(),
+            &ids,
+            0,
+            true,
+        )
+        .unwrap();
         assert_eq!(surf.sealed, 2);
         assert_eq!(surf.positions.len(), s.positions.len() + 2);
         assert_eq!(surf.ann.genus(), 1);

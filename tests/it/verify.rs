@@ -692,3 +692,90 @@ fn reference_loops_pass_on_shared_meshes() {
         assert_eq!(c["tunnels"]["rank"], genus, "{name}");
     }
 }
+
+#[test]
+fn a_tiny_budget_spills_and_gives_the_same_report() {
+    let dir = tempfile::tempdir().unwrap();
+    // Genus 28, 2160 faces: at its minimum budget (96K) the mesh and the checker's tables
+    // of its size spill.
+    let s = hantun_gen::lattice(&GridParams::lattice(2, 2, 2));
+    let mesh = write_shape(dir.path(), &s);
+    let loops = dir.path().join("loops.json");
+    let r = hantun(
+        &[
+            "loops",
+            mesh.to_str().unwrap(),
+            "-o",
+            loops.to_str().unwrap(),
+            "-q",
+        ],
+        None,
+    );
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let min =
+        hantun::storage::budget::minimum_budget(s.positions.len() as u64, s.faces.len() as u64);
+    let work = dir.path().join("work");
+    std::fs::create_dir(&work).unwrap();
+    let check = |extra: &[&str]| {
+        let mut args = vec!["verify", mesh.to_str().unwrap(), loops.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let r = hantun(&args, None);
+        assert_eq!(
+            r.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        r
+    };
+    let min_text = min.to_string();
+    let budget = [
+        "--memory-budget",
+        &min_text,
+        "--work-dir",
+        work.to_str().unwrap(),
+    ];
+    for json in [&["--json"][..], &[]] {
+        let free = check(json);
+        let bounded = check(&[json, &budget[..], &["--stats"]].concat());
+        assert_eq!(
+            String::from_utf8_lossy(&free.stdout),
+            String::from_utf8_lossy(&bounded.stdout)
+        );
+        let err = String::from_utf8_lossy(&bounded.stderr);
+        let spilled = err
+            .split("spilled ")
+            .nth(1)
+            .and_then(|t| t.split(' ').next())
+            .unwrap_or_else(|| panic!("no spilled figure in {err}"));
+        assert_ne!(spilled, "0", "{err}");
+    }
+    assert_eq!(
+        std::fs::read_dir(&work).unwrap().count(),
+        0,
+        "spill files have no name"
+    );
+    // Below the mesh's minimum: refused at once, as `hantun loops` does.
+    let below = (min - 1).to_string();
+    let r = hantun(
+        &[
+            "verify",
+            mesh.to_str().unwrap(),
+            loops.to_str().unwrap(),
+            "--memory-budget",
+            &below,
+        ],
+        None,
+    );
+    assert_eq!(r.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("below the minimum"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+}
