@@ -43,6 +43,8 @@ pub fn run(mesh: &Path, loops: &Path, o: &VerifyOptions) -> Result<bool, Failure
         }));
     }
     let start = Instant::now();
+    // Samples the anonymous memory (what the budget bounds) for `--stats`.
+    let monitor = super::monitor::Monitor::new(false, o.stats);
     let options = run::Options {
         format: o.format.map(input::Format::from),
         weld: o.weld,
@@ -66,8 +68,9 @@ pub fn run(mesh: &Path, loops: &Path, o: &VerifyOptions) -> Result<bool, Failure
     let report = verify::verify_in(&m, &file, &store)?;
     // A spill file that the work directory could not hold ends the check before any report.
     store.check()?;
+    let (_, peak_anonymous) = monitor.finish();
     if o.stats {
-        print_stats(&store, start);
+        print_stats(&store, start, peak_anonymous);
     }
     let text = if o.json {
         let mut s = serde_json::to_string_pretty(&report)
@@ -84,15 +87,16 @@ pub fn run(mesh: &Path, loops: &Path, o: &VerifyOptions) -> Result<bool, Failure
 }
 
 /// The `--stats` line on stderr: time, peak memory, budget and what went to spill files.
-fn print_stats(store: &Store, start: Instant) {
+fn print_stats(store: &Store, start: Instant, peak_anonymous: u64) {
     let st = store.stats();
     let mib = |b: u64| b as f64 / (1 << 20) as f64;
     let _ = writeln!(
         io::stderr(),
-        "hantun: stats: verify {:.3} s, {} threads, peak resident {:.0} MiB, budget {}, heap arrays at most {}, spilled {} (at most {} at once)",
+        "hantun: stats: verify {:.3} s, {} threads, peak resident {:.0} MiB, peak anonymous {:.0} MiB, budget {}, heap arrays at most {}, spilled {} (at most {} at once)",
         start.elapsed().as_secs_f64(),
         rayon::current_num_threads(),
         mib(super::monitor::status_bytes("VmHWM:")),
+        mib(peak_anonymous),
         store.budget().map_or("none".into(), budget::show_size),
         budget::show_size(st.heap_peak),
         budget::show_size(st.spilled),

@@ -2,9 +2,11 @@
 //! the push-off certification needs (the vector helpers are the crate's `geometry` module).
 
 pub(super) use crate::geometry::{add, cross, dot, norm, scale, sub, unit, V3};
+use crate::storage::{Array, Store};
 
-/// Axis-aligned box `[lo, hi]`.
-#[derive(Debug, Clone, Copy)]
+/// Axis-aligned box `[lo, hi]` (plain data, so that a table of them can spill).
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
 pub(super) struct Aabb {
     pub lo: V3,
     pub hi: V3,
@@ -44,31 +46,34 @@ impl Aabb {
 }
 
 /// A uniform grid over the triangles of a surface: each cell lists the triangles whose
-/// bounding boxes meet it.
+/// bounding boxes meet it. Its tables are [`Array`]s of the checker's store: the boxes
+/// alone take 48 bytes a triangle, the largest table of the check.
 pub(super) struct TriangleGrid {
     /// Each triangle's box, to reject most candidates before the exact test.
-    boxes: Vec<Aabb>,
+    boxes: Array<Aabb>,
     lo: V3,
     inv_cell: f64,
     dims: [usize; 3],
-    start: Vec<u32>,
-    items: Vec<u32>,
+    start: Array<u32>,
+    items: Array<u32>,
 }
 
 impl TriangleGrid {
     /// Cells about the size of a typical triangle, and never more than about two per
     /// triangle, so that memory stays linear even for long, thin CAD triangles.
-    pub fn new(positions: &[V3], triangles: &[[u32; 3]]) -> TriangleGrid {
-        let boxes: Vec<Aabb> = triangles
-            .iter()
-            .map(|t| Aabb::of(&t.map(|v| positions[v as usize])))
-            .collect();
+    pub fn new(store: &Store, positions: &[V3], triangles: &[[u32; 3]]) -> TriangleGrid {
+        let boxes: Array<Aabb> = store.collect(
+            triangles
+                .iter()
+                .map(|t| Aabb::of(&t.map(|v| positions[v as usize]))),
+        );
         let all = Aabb::of(positions);
         let ext = sub(all.hi, all.lo);
-        let mut sizes: Vec<f64> = boxes
-            .iter()
-            .map(|b| (0..3).map(|k| b.hi[k] - b.lo[k]).fold(0.0, f64::max))
-            .collect();
+        let mut sizes: Array<f64> = store.collect(
+            boxes
+                .iter()
+                .map(|b| (0..3).map(|k| b.hi[k] - b.lo[k]).fold(0.0, f64::max)),
+        );
         let typical = if sizes.is_empty() {
             1.0
         } else {
@@ -83,24 +88,25 @@ impl TriangleGrid {
             .max(all.diagonal() * 1e-9)
             .max(1e-300);
         let dims = [0, 1, 2].map(|k| ((ext[k] / cell) as usize + 1).min(1 << 20));
+        drop(sizes);
         let mut grid = TriangleGrid {
-            boxes: Vec::new(),
+            boxes: store.with_capacity(0),
             lo: all.lo,
             inv_cell: 1.0 / cell,
             dims,
-            start: Vec::new(),
-            items: Vec::new(),
+            start: store.with_capacity(0),
+            items: store.with_capacity(0),
         };
         let ncell = dims[0] * dims[1] * dims[2];
-        let mut count = vec![0u32; ncell + 1];
-        for b in &boxes {
+        let mut count: Array<u32> = store.zeroed(ncell + 1);
+        for b in boxes.iter() {
             grid.for_cells(b, |c| count[c + 1] += 1);
         }
         for c in 0..ncell {
             count[c + 1] += count[c];
         }
-        let mut fill = count[..ncell].to_vec();
-        let mut items = vec![0u32; count[ncell] as usize];
+        let mut fill: Array<u32> = store.collect(count[..ncell].iter().copied());
+        let mut items: Array<u32> = store.zeroed(count[ncell] as usize);
         for (t, b) in boxes.iter().enumerate() {
             grid.for_cells(b, |c| {
                 items[fill[c] as usize] = t as u32;
@@ -288,7 +294,7 @@ mod tests {
                 tris.push([v, v + 21, v + 1]);
             }
         }
-        let g = TriangleGrid::new(&positions, &tris);
+        let g = TriangleGrid::new(&Store::in_memory(), &positions, &tris);
         let probe = Aabb {
             lo: [5.2, 7.2, -0.1],
             hi: [5.4, 7.4, 0.1],

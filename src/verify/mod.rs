@@ -13,8 +13,10 @@
 //! ([`crate::schema`]), the mesh analysis of `hantun info` ([`crate::topology::analyze`],
 //! [`crate::topology::components`], union-find), the edge annotation
 //! ([`crate::annotation`], a tree-cotree computation of its own, which the pipeline uses
-//! only for tightening), and plain 3-vector arithmetic (the crate's `geometry` module). It must not use the steps that produce the loops or decide their
-//! classes: the Reeb sweep ([`crate::reeb`]), the lifted loops ([`crate::loops`]), the
+//! only for tightening), plain 3-vector arithmetic (the crate's `geometry` module) and the
+//! storage layer ([`crate::storage`], where its tables live). It must not use the steps
+//! that produce the loops or decide their classes: the Reeb sweep ([`crate::reeb`]), the
+//! lifted loops ([`crate::loops`]), the
 //! linking engine ([`crate::linking`]: push-offs, crossing counts, linking numbers, Z2
 //! algebra), tightening ([`crate::tighten`]) or the pipeline. Its own versions of these are
 //! in its submodules (`surface`, `pushoff`, `link`, `geom`).
@@ -48,6 +50,11 @@
 //! faces near each ribbon triangle (a uniform grid), and linking in O(L c) where c is the
 //! number of basis push-off segments near a loop segment in projection (a 2D grid). Memory:
 //! the annotation (O(g F) bits) and the push-offs (O(B + L) points).
+//!
+//! The tables of the mesh's size (each surface's positions, triangles, normals and inradii,
+//! its annotation, the triangle grid and the intersection table of the basis) are
+//! [`Array`]s of the store given to [`verify_in`], as the arrays of `hantun loops` are: on
+//! the heap within its budget, in its spill files beyond.
 
 mod geom;
 mod link;
@@ -60,7 +67,7 @@ use serde::Serialize;
 use crate::annotation::{is_zero, kernel, rank, xor_into};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
-use crate::storage::Store;
+use crate::storage::{Array, Store};
 use crate::topology;
 
 use crate::schema::{Family, LoopSpec, ParsedLoops};
@@ -537,12 +544,12 @@ fn surfaces(
     labels: &topology::Components,
     needed: &[bool],
     store: &Store,
-) -> Result<(Vec<Option<Surface>>, Vec<u32>)> {
+) -> Result<(Vec<Option<Surface>>, Array<u32>)> {
     let nc = labels.count as usize;
     let nv = mesh.positions.len();
-    let mut local = vec![u32::MAX; nv];
+    let mut local: Array<u32> = store.filled(nv, u32::MAX);
     let mut counts = vec![0u32; nc];
-    let mut verts: Vec<Vec<u32>> = vec![Vec::new(); nc];
+    let mut verts: Vec<Array<u32>> = (0..nc).map(|_| store.with_capacity(0)).collect();
     for (v, &c) in labels.of_vertex.iter().enumerate() {
         if c != u32::MAX {
             local[v] = counts[c as usize];
@@ -552,7 +559,7 @@ fn surfaces(
             }
         }
     }
-    let mut faces: Vec<Vec<[u32; 3]>> = vec![Vec::new(); nc];
+    let mut faces: Vec<Array<[u32; 3]>> = (0..nc).map(|_| store.with_capacity(0)).collect();
     for t in &mesh.triangles {
         if let Some(c) = labels.of_triangle(t) {
             if needed[c as usize] {
@@ -573,7 +580,7 @@ fn surfaces(
                 store,
                 &mesh.positions,
                 verts,
-                faces.into_iter(),
+                faces.iter().copied(),
                 &local,
                 c,
                 open,
@@ -593,8 +600,8 @@ struct Basis<'s> {
     /// Row of `table` for each edge crossed by the walk beside some basis cycle: bit `k`
     /// counts (mod 2) the crossings of that edge by the walk beside `b_k`, so `l . b_k` is
     /// the XOR of the rows over `l`'s edges.
-    slot: Vec<u32>,
-    table: Vec<u64>,
+    slot: Array<u32>,
+    table: Array<u64>,
     grid: TriangleGrid,
 }
 
@@ -621,13 +628,16 @@ impl<'s> Basis<'s> {
                     .collect()
             })
             .collect();
-        let mut slot = vec![u32::MAX; surf.ann.edge_count()];
-        let mut table: Vec<u64> = Vec::new();
+        let store = surf.positions.store();
+        let mut slot: Array<u32> = store.filled(surf.ann.edge_count(), u32::MAX);
+        let mut table: Array<u64> = store.with_capacity(0);
         for (k, edges) in crossed.iter().enumerate() {
             for &e in edges {
                 if slot[e as usize] == u32::MAX {
                     slot[e as usize] = (table.len() / words) as u32;
-                    table.extend(std::iter::repeat(0).take(words));
+                    for _ in 0..words {
+                        table.push(0);
+                    }
                 }
                 table[slot[e as usize] as usize * words + k / 64] ^= 1 << (k % 64);
             }
@@ -638,7 +648,7 @@ impl<'s> Basis<'s> {
             words,
             slot,
             table,
-            grid: TriangleGrid::new(&surf.positions, &surf.triangles),
+            grid: TriangleGrid::new(store, &surf.positions, &surf.triangles),
         };
         // The intersection form of a basis of an orientable closed surface is alternating
         // (symmetric with zero diagonal over Z2) and invertible.

@@ -290,7 +290,11 @@ mod tests {
     /// stays off the surface and on its side, by the generator's own predicates.
     fn check_shape(name: &str, s: &Shape) {
         let surf = of_shape(s);
-        let grid = TriangleGrid::new(&surf.positions, &surf.triangles);
+        let grid = TriangleGrid::new(
+            &crate::storage::Store::in_memory(),
+            &surf.positions,
+            &surf.triangles,
+        );
         let mut walks = surf.ann.basis_cycles();
         let b = walks[0].clone();
         walks.push(vec![b[0], b[1]]);

@@ -4,7 +4,7 @@
 
 use crate::annotation::Annotation;
 use crate::error::{Error, Result};
-use crate::storage::Store;
+use crate::storage::{Array, Store};
 use crate::topology::unionfind::UnionFind;
 
 use super::geom::{self, cross, dot, norm, scale, sub, unit, Aabb, V3};
@@ -13,19 +13,22 @@ const NONE: u32 = u32::MAX;
 
 /// A closed, oriented surface with local vertex ids: the input vertices of one component
 /// (in increasing order of their global id), then one vertex per sealed hole.
+///
+/// Its tables of the component's size are [`Array`]s of the checker's store, which keeps
+/// them on the heap within its budget and spills them to its work directory beyond.
 pub(super) struct Surface {
-    pub positions: Vec<V3>,
+    pub positions: Array<V3>,
     /// Triangles, oriented so that normals point out of the enclosed solid (as given for a
     /// surface of genus 0, which needs no orientation).
-    pub triangles: Vec<[u32; 3]>,
+    pub triangles: Array<[u32; 3]>,
     /// The input (global) id of each local vertex that is not a sealing vertex.
-    pub global: Vec<u32>,
+    pub global: Array<u32>,
     /// Holes sealed with a vertex at the centroid of their boundary.
     pub sealed: usize,
     /// Unit outward normal of each triangle (zero for a triangle of zero area).
-    pub normals: Vec<V3>,
+    pub normals: Array<V3>,
     /// Inradius of each triangle, the scale of its push-offs.
-    pub inradius: Vec<f64>,
+    pub inradius: Array<f64>,
     pub ann: Annotation,
     pub bbox: Aabb,
 }
@@ -41,26 +44,24 @@ pub(super) enum Stop {
 
 impl Surface {
     /// Builds the surface of one component from its input vertices (global ids, sorted)
-    /// and triangles (global ids), sealing its holes when `open` (it has boundary edges).
+    /// and triangles (global ids), sealing its holes when `open` (it has boundary edges),
+    /// its tables allocated from `store`.
     ///
     /// `local[v]` is the local id of global vertex `v` (valid for this component's
     /// vertices).
     pub fn new(
         store: &Store,
         all_positions: &[V3],
-        vertices: Vec<u32>,
+        vertices: Array<u32>,
         triangles: impl Iterator<Item = [u32; 3]>,
         local: &[u32],
         component: usize,
         open: bool,
     ) -> Result<Surface> {
-        let mut positions: Vec<V3> = vertices
-            .iter()
-            .map(|&v| all_positions[v as usize])
-            .collect();
-        let mut tris: Vec<[u32; 3]> = triangles.map(|t| t.map(|v| local[v as usize])).collect();
+        let mut positions = store.collect(vertices.iter().map(|&v| all_positions[v as usize]));
+        let mut tris = store.collect(triangles.map(|t| t.map(|v| local[v as usize])));
         let sealed = if open {
-            seal(&mut positions, &mut tris)
+            seal(store, &mut positions, &mut tris)
         } else {
             0
         };
@@ -69,8 +70,8 @@ impl Surface {
         if ann.genus() == 0 {
             // Nothing to push off: classes alone (all null) are needed.
             return Ok(Surface {
-                normals: Vec::new(),
-                inradius: Vec::new(),
+                normals: store.with_capacity(0),
+                inradius: store.with_capacity(0),
                 positions,
                 triangles: tris,
                 global: vertices,
@@ -79,7 +80,7 @@ impl Surface {
                 bbox,
             });
         }
-        orient(&mut tris, &ann).map_err(|()| {
+        orient(store, &mut tris, &ann).map_err(|()| {
             Error::Internal(format!(
                 "component {component}: faces cannot be oriented consistently"
             ))
@@ -100,19 +101,19 @@ impl Surface {
             )));
         }
         if volume < 0.0 {
-            for t in &mut tris {
+            for t in tris.iter_mut() {
                 t.swap(1, 2);
             }
         }
-        let (normals, inradius) = tris
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| positions[v as usize]);
-                let n = cross(sub(b, a), sub(c, a));
-                let perimeter = norm(sub(b, a)) + norm(sub(c, b)) + norm(sub(a, c));
-                (unit(n).unwrap_or([0.0; 3]), norm(n) / perimeter.max(1e-300))
-            })
-            .unzip();
+        let mut normals: Array<V3> = store.zeroed(tris.len());
+        let mut inradius: Array<f64> = store.zeroed(tris.len());
+        for ((t, normal), r) in tris.iter().zip(normals.iter_mut()).zip(inradius.iter_mut()) {
+            let [a, b, c] = t.map(|v| positions[v as usize]);
+            let n = cross(sub(b, a), sub(c, a));
+            let perimeter = norm(sub(b, a)) + norm(sub(c, b)) + norm(sub(a, c));
+            *normal = unit(n).unwrap_or([0.0; 3]);
+            *r = norm(n) / perimeter.max(1e-300);
+        }
         Ok(Surface {
             positions,
             triangles: tris,
@@ -242,11 +243,12 @@ impl Surface {
 
 /// Seals every hole with a fan from a new vertex at the centroid of its boundary, as the
 /// pipeline does; returns the number of holes. The new faces' orientation is fixed later.
-fn seal(positions: &mut Vec<V3>, tris: &mut Vec<[u32; 3]>) -> usize {
-    let mut keys: Vec<(u32, u32)> = tris
-        .iter()
-        .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
-        .collect();
+fn seal(store: &Store, positions: &mut Array<V3>, tris: &mut Array<[u32; 3]>) -> usize {
+    // `[lo, hi]` pairs (an array, so Pod), sorted: the order of `(lo, hi)` tuples.
+    let mut keys: Array<[u32; 2]> =
+        store.collect(tris.iter().flat_map(|t| {
+            (0..3).map(move |k| [t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3])])
+        }));
     keys.sort_unstable();
     let mut boundary = Vec::new();
     let mut i = 0;
@@ -256,7 +258,7 @@ fn seal(positions: &mut Vec<V3>, tris: &mut Vec<[u32; 3]>) -> usize {
             j += 1;
         }
         if j - i == 1 {
-            boundary.push(keys[i]);
+            boundary.push((keys[i][0], keys[i][1]));
         }
         i = j;
     }
@@ -301,11 +303,11 @@ fn seal(positions: &mut Vec<V3>, tris: &mut Vec<[u32; 3]>) -> usize {
 
 /// Flips faces so that every edge is traversed in opposite directions by its two faces
 /// (a breadth-first search over faces, one search per component).
-fn orient(tris: &mut [[u32; 3]], ann: &Annotation) -> Result<(), ()> {
+fn orient(store: &Store, tris: &mut [[u32; 3]], ann: &Annotation) -> Result<(), ()> {
     let nf = tris.len();
-    let mut flip: Vec<u8> = vec![2; nf]; // 2: not reached yet
+    let mut flip: Array<u8> = store.filled(nf, 2); // 2: not reached yet
     let forward = |t: &[u32; 3], a: u32, b: u32| (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b);
-    let mut queue = Vec::with_capacity(nf);
+    let mut queue: Array<u32> = store.with_capacity(nf);
     // Faces around each face: through the edges of its sides.
     for root in 0..nf {
         if flip[root] != 2 {
@@ -336,7 +338,7 @@ fn orient(tris: &mut [[u32; 3]], ann: &Annotation) -> Result<(), ()> {
             }
         }
     }
-    for (t, &f) in tris.iter_mut().zip(&flip) {
+    for (t, &f) in tris.iter_mut().zip(flip.iter()) {
         if f == 1 {
             t.swap(1, 2);
         }
@@ -351,7 +353,7 @@ pub(super) fn of_shape(s: &hantun_gen::Shape) -> Surface {
     Surface::new(
         &Store::in_memory(),
         &s.positions,
-        ids.clone(),
+        ids.clone().into(),
         s.faces.iter().copied(),
         &ids,
         0,
@@ -410,7 +412,7 @@ mod tests {
         let surf = Surface::new(
             &Store::in_memory(),
             &s.positions,
-            ids.clone(),
+            ids.clone().into(),
             faces.into_iter(),
             &ids,
             0,
