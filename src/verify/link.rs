@@ -15,6 +15,7 @@
 //! segments near it, so the cost follows the loop's length and the local density of
 //! targets, not the product of curve lengths.
 
+use std::ops::Deref;
 use std::sync::OnceLock;
 
 use super::geom::{cross, dot, sub, unit, V3};
@@ -264,7 +265,11 @@ impl Projected {
 
     /// Signed linking numbers of the closed polylines `loop_curves` (as one 1-cycle) with
     /// every target curve, or `None` when this projection is degenerate for them.
-    fn linking(&self, loop_curves: &[Vec<V3>], targets: usize) -> Option<Vec<i64>> {
+    fn linking<C: Deref<Target = [V3]>>(
+        &self,
+        loop_curves: &[C],
+        targets: usize,
+    ) -> Option<Vec<i64>> {
         let mut over = vec![0i64; targets];
         let mut under = vec![0i64; targets];
         let mut candidates: Vec<u32> = Vec::new();
@@ -352,8 +357,8 @@ impl Targets {
     }
 
     /// The signed linking number of the 1-cycle `loop_curves` with each target, or `None`
-    /// when every direction is degenerate for it.
-    pub fn linking(&self, loop_curves: &[Vec<V3>]) -> Option<Vec<i64>> {
+    /// when every direction is degenerate for it. The curves may be vectors or store arrays.
+    pub fn linking<C: Deref<Target = [V3]>>(&self, loop_curves: &[C]) -> Option<Vec<i64>> {
         for (i, dir) in DIRECTIONS.iter().enumerate() {
             let p = self.projected[i].get_or_init(|| {
                 Projected::new(

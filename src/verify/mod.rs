@@ -714,13 +714,13 @@ impl<'s> Basis<'s> {
 
     /// The bit vectors `Lk(l, b_k+) mod 2` and `Lk(l, b_k-) mod 2` of the 1-cycle `walks`
     /// from its push-offs `l_out` and `l_in`, each pair checked against `l . b_k`.
-    fn links(
+    fn links<C: std::ops::Deref<Target = [V3]>>(
         &self,
         linker: &Linker,
         name: &str,
         walks: &[Vec<u32>],
-        l_out: &[Vec<V3>],
-        l_in: &[Vec<V3>],
+        l_out: &[C],
+        l_in: &[C],
     ) -> Result<(Vec<u64>, Vec<u64>)> {
         let none = || {
             Error::Unverifiable(format!(
@@ -753,12 +753,18 @@ fn bit(x: &[u64], k: usize) -> bool {
     x[k / 64] >> (k % 64) & 1 == 1
 }
 
-/// A loop's push-offs out and in, one closed polyline per walk.
-type Pushes = (Vec<Vec<V3>>, Vec<Vec<V3>>);
+/// A loop's push-offs out and in, one closed polyline per walk: arrays of the store, since
+/// together they hold some six points per walk vertex, the check's largest table for long
+/// loops (a loop's own push-off is made on the heap and moved to the store at once).
+type Pushes = (Vec<Array<V3>>, Vec<Array<V3>>);
 
 /// Classifies the loops of one surface of positive genus.
 fn classify(surf: &Surface, loops: &[(&Walked, String)]) -> Result<Vec<LoopClass>> {
     let basis = Basis::new(surf)?;
+    let store = surf.positions.store();
+    let stored = |curves: Vec<Vec<V3>>| -> Vec<Array<V3>> {
+        curves.into_iter().map(|c| store.from_vec(c)).collect()
+    };
     let pushes: Vec<Pushes> = loops
         .par_iter()
         .map(|(l, name)| {
@@ -767,8 +773,8 @@ fn classify(surf: &Surface, loops: &[(&Walked, String)]) -> Result<Vec<LoopClass
                 other => other,
             };
             Ok((
-                basis.push(&l.local, Side::Out).map_err(named)?,
-                basis.push(&l.local, Side::In).map_err(named)?,
+                stored(basis.push(&l.local, Side::Out).map_err(named)?),
+                stored(basis.push(&l.local, Side::In).map_err(named)?),
             ))
         })
         .collect::<Result<_>>()?;
