@@ -13,8 +13,10 @@
 //! ([`crate::schema`]), the mesh analysis of `hantun info` ([`crate::topology::analyze`],
 //! [`crate::topology::components`], union-find), the edge annotation
 //! ([`crate::annotation`], a tree-cotree computation of its own, which the pipeline uses
-//! only for tightening), and plain 3-vector arithmetic (the crate's `geometry` module). It must not use the steps that produce the loops or decide their
-//! classes: the Reeb sweep ([`crate::reeb`]), the lifted loops ([`crate::loops`]), the
+//! only for tightening), plain 3-vector arithmetic (the crate's `geometry` module) and the
+//! storage layer ([`crate::storage`], where its tables live). It must not use the steps
+//! that produce the loops or decide their classes: the Reeb sweep ([`crate::reeb`]), the
+//! lifted loops ([`crate::loops`]), the
 //! linking engine ([`crate::linking`]: push-offs, crossing counts, linking numbers, Z2
 //! algebra), tightening ([`crate::tighten`]) or the pipeline. Its own versions of these are
 //! in its submodules (`surface`, `pushoff`, `link`, `geom`).
@@ -48,6 +50,11 @@
 //! faces near each ribbon triangle (a uniform grid), and linking in O(L c) where c is the
 //! number of basis push-off segments near a loop segment in projection (a 2D grid). Memory:
 //! the annotation (O(g F) bits) and the push-offs (O(B + L) points).
+//!
+//! The tables of the mesh's size (each surface's positions, triangles, normals and inradii,
+//! its annotation, the triangle grid and the intersection table of the basis) are
+//! [`Array`]s of the store given to [`verify_in`], as the arrays of `hantun loops` are: on
+//! the heap within its budget, in its spill files beyond.
 
 mod geom;
 mod link;
@@ -60,6 +67,7 @@ use serde::Serialize;
 use crate::annotation::{is_zero, kernel, rank, xor_into};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
+use crate::storage::{Array, Store};
 use crate::topology;
 
 use crate::schema::{Family, LoopSpec, ParsedLoops};
@@ -197,6 +205,18 @@ struct Walked {
 /// # Ok::<(), hantun::Error>(())
 /// ```
 pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
+    verify_in(mesh, file, &Store::in_memory())
+}
+
+/// [`verify`] with the checker's tables of the mesh's size (each surface, its annotation,
+/// normals and triangle grid) allocated from `store`, so that they spill to its work
+/// directory beyond its budget, as the arrays of `hantun loops` do. The report is the same
+/// for any store.
+///
+/// # Errors
+/// As [`verify`]. A spill file that could not be had is not among them: the caller asks
+/// [`Store::check`] afterwards, as `hantun loops` does.
+pub fn verify_in(mesh: &Mesh, file: &ParsedLoops, store: &Store) -> Result<Report> {
     let info = topology::analyze(mesh);
     let labels = topology::components(mesh);
     let nc = labels.count as usize;
@@ -205,7 +225,7 @@ pub fn verify(mesh: &Mesh, file: &ParsedLoops) -> Result<Report> {
     let needed: Vec<bool> = (0..nc)
         .map(|c| info.per_component[c].genus.is_some_and(|g| g > 0) || referenced[c])
         .collect();
-    let (surfaces, local) = surfaces(mesh, &info, &labels, &needed)?;
+    let (surfaces, local) = surfaces(mesh, &info, &labels, &needed, store)?;
     let (walked, mut reports) = walk_loops(mesh, file, &surfaces, &local)?;
     classify_components(file, &surfaces, &walked, &mut reports)?;
 
@@ -523,12 +543,13 @@ fn surfaces(
     info: &topology::MeshInfo,
     labels: &topology::Components,
     needed: &[bool],
-) -> Result<(Vec<Option<Surface>>, Vec<u32>)> {
+    store: &Store,
+) -> Result<(Vec<Option<Surface>>, Array<u32>)> {
     let nc = labels.count as usize;
     let nv = mesh.positions.len();
-    let mut local = vec![u32::MAX; nv];
+    let mut local: Array<u32> = store.filled(nv, u32::MAX);
     let mut counts = vec![0u32; nc];
-    let mut verts: Vec<Vec<u32>> = vec![Vec::new(); nc];
+    let mut verts: Vec<Array<u32>> = (0..nc).map(|_| store.with_capacity(0)).collect();
     for (v, &c) in labels.of_vertex.iter().enumerate() {
         if c != u32::MAX {
             local[v] = counts[c as usize];
@@ -538,7 +559,7 @@ fn surfaces(
             }
         }
     }
-    let mut faces: Vec<Vec<[u32; 3]>> = vec![Vec::new(); nc];
+    let mut faces: Vec<Array<[u32; 3]>> = (0..nc).map(|_| store.with_capacity(0)).collect();
     for t in &mesh.triangles {
         if let Some(c) = labels.of_triangle(t) {
             if needed[c as usize] {
@@ -555,7 +576,16 @@ fn surfaces(
                 return Ok(None);
             }
             let open = info.per_component[c].boundary_loops > 0;
-            Surface::new(&mesh.positions, verts, faces.into_iter(), &local, c, open).map(Some)
+            Surface::new(
+                store,
+                &mesh.positions,
+                verts,
+                faces.iter().copied(),
+                &local,
+                c,
+                open,
+            )
+            .map(Some)
         })
         .collect::<Result<_>>()?;
     Ok((surfaces, local))
@@ -570,8 +600,8 @@ struct Basis<'s> {
     /// Row of `table` for each edge crossed by the walk beside some basis cycle: bit `k`
     /// counts (mod 2) the crossings of that edge by the walk beside `b_k`, so `l . b_k` is
     /// the XOR of the rows over `l`'s edges.
-    slot: Vec<u32>,
-    table: Vec<u64>,
+    slot: Array<u32>,
+    table: Array<u64>,
     grid: TriangleGrid,
 }
 
@@ -598,13 +628,16 @@ impl<'s> Basis<'s> {
                     .collect()
             })
             .collect();
-        let mut slot = vec![u32::MAX; surf.ann.edge_count()];
-        let mut table: Vec<u64> = Vec::new();
+        let store = surf.positions.store();
+        let mut slot: Array<u32> = store.filled(surf.ann.edge_count(), u32::MAX);
+        let mut table: Array<u64> = store.with_capacity(0);
         for (k, edges) in crossed.iter().enumerate() {
             for &e in edges {
                 if slot[e as usize] == u32::MAX {
                     slot[e as usize] = (table.len() / words) as u32;
-                    table.extend(std::iter::repeat(0).take(words));
+                    for _ in 0..words {
+                        table.push(0);
+                    }
                 }
                 table[slot[e as usize] as usize * words + k / 64] ^= 1 << (k % 64);
             }
@@ -615,7 +648,7 @@ impl<'s> Basis<'s> {
             words,
             slot,
             table,
-            grid: TriangleGrid::new(&surf.positions, &surf.triangles),
+            grid: TriangleGrid::new(store, &surf.positions, &surf.triangles),
         };
         // The intersection form of a basis of an orientable closed surface is alternating
         // (symmetric with zero diagonal over Z2) and invertible.
@@ -681,13 +714,13 @@ impl<'s> Basis<'s> {
 
     /// The bit vectors `Lk(l, b_k+) mod 2` and `Lk(l, b_k-) mod 2` of the 1-cycle `walks`
     /// from its push-offs `l_out` and `l_in`, each pair checked against `l . b_k`.
-    fn links(
+    fn links<C: std::ops::Deref<Target = [V3]>>(
         &self,
         linker: &Linker,
         name: &str,
         walks: &[Vec<u32>],
-        l_out: &[Vec<V3>],
-        l_in: &[Vec<V3>],
+        l_out: &[C],
+        l_in: &[C],
     ) -> Result<(Vec<u64>, Vec<u64>)> {
         let none = || {
             Error::Unverifiable(format!(
@@ -720,12 +753,18 @@ fn bit(x: &[u64], k: usize) -> bool {
     x[k / 64] >> (k % 64) & 1 == 1
 }
 
-/// A loop's push-offs out and in, one closed polyline per walk.
-type Pushes = (Vec<Vec<V3>>, Vec<Vec<V3>>);
+/// A loop's push-offs out and in, one closed polyline per walk: arrays of the store, since
+/// together they hold some six points per walk vertex, the check's largest table for long
+/// loops (a loop's own push-off is made on the heap and moved to the store at once).
+type Pushes = (Vec<Array<V3>>, Vec<Array<V3>>);
 
 /// Classifies the loops of one surface of positive genus.
 fn classify(surf: &Surface, loops: &[(&Walked, String)]) -> Result<Vec<LoopClass>> {
     let basis = Basis::new(surf)?;
+    let store = surf.positions.store();
+    let stored = |curves: Vec<Vec<V3>>| -> Vec<Array<V3>> {
+        curves.into_iter().map(|c| store.from_vec(c)).collect()
+    };
     let pushes: Vec<Pushes> = loops
         .par_iter()
         .map(|(l, name)| {
@@ -734,8 +773,8 @@ fn classify(surf: &Surface, loops: &[(&Walked, String)]) -> Result<Vec<LoopClass
                 other => other,
             };
             Ok((
-                basis.push(&l.local, Side::Out).map_err(named)?,
-                basis.push(&l.local, Side::In).map_err(named)?,
+                stored(basis.push(&l.local, Side::Out).map_err(named)?),
+                stored(basis.push(&l.local, Side::In).map_err(named)?),
             ))
         })
         .collect::<Result<_>>()?;
@@ -792,7 +831,7 @@ pub fn reference_loops(mesh: &Mesh, path: &std::path::Path) -> Result<ParsedLoop
         .iter()
         .map(|c| c.genus.is_some_and(|g| g > 0))
         .collect();
-    let (surfaces, _) = surfaces(mesh, &info, &labels, &needed)?;
+    let (surfaces, _) = surfaces(mesh, &info, &labels, &needed, &Store::in_memory())?;
     let mut loops = Vec::new();
     let mut counts = [0usize; 2];
     for (c, surf) in surfaces.iter().enumerate() {
