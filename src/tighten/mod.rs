@@ -247,6 +247,9 @@ struct Family {
     classes: Vec<Vec<u64>>,
     /// The root each loop was found from (`u32::MAX`: not found by a tree).
     roots: Vec<u32>,
+    /// The key of the candidate each loop was built from (`Cand::key`; for a loop not
+    /// found by a tree, one no candidate has).
+    keys: Vec<(u32, u32, u32, u32)>,
     before: f64,
 }
 
@@ -454,13 +457,19 @@ impl Run<'_> {
                 }
             }
             let (s, ann, bands) = (self.s, self.ann, &self.bands);
+            // A candidate chosen before keeps its walk: rebuilding it would grow its tree
+            // again for the same path.
+            let kept: HashMap<(u32, u32, u32, u32), usize> =
+                fam.keys.iter().enumerate().map(|(i, &k)| (k, i)).collect();
             let walks: Vec<Walks> = picked
                 .par_iter()
                 .map_init(
                     || None,
-                    |t: &mut Option<Tree>, ((root, u, v, band), _)| {
+                    |t: &mut Option<Tree>, (key @ (root, u, v, band), _)| {
                         if *root == u32::MAX {
                             fam.loops[*u as usize].clone()
+                        } else if let Some(&i) = kept.get(key) {
+                            fam.loops[i].clone()
                         } else {
                             let t = t.get_or_insert_with(|| Tree::new(s));
                             let band = bands.get(*band as usize).map(|(l, w)| t.band(s, l, *w));
@@ -475,6 +484,7 @@ impl Run<'_> {
                 changed = true;
                 let fam = &mut self.families[f];
                 fam.roots = picked.iter().map(|((r, _, _, _), _)| *r).collect();
+                fam.keys = picked.iter().map(|(k, _)| *k).collect();
                 fam.classes = picked.into_iter().map(|(_, c)| c).collect();
                 fam.loops = walks;
                 fam.lengths = lengths;
@@ -567,23 +577,41 @@ impl Run<'_> {
         spacing: f64,
         confined: &mut Vec<(u32, f64, u32)>,
     ) {
-        let mut band_of: HashMap<(usize, usize), Option<Band>> = HashMap::new();
-        let mut t = Tree::new(self.s);
-        let n = self.s.vertex_count() as f64;
         let nf = self.families.len();
+        // The bands of the other family's loops, in order of first use, made in parallel;
+        // one over a tenth of the surface is no local search (its trees would cost what
+        // the roots skipped would have), and its making stops there.
+        let mut seen = std::collections::HashSet::new();
+        let pairs: Vec<(usize, usize)> = local
+            .iter()
+            .map(|&(f, _, i)| ((f + 1) % nf, i))
+            .filter(|&p| seen.insert(p))
+            .collect();
+        let max = (LOCAL_BAND * self.s.vertex_count() as f64) as usize;
+        let (s, families) = (self.s, &self.families);
+        let made: Vec<Option<Vec<u32>>> = pairs
+            .par_iter()
+            .map_init(
+                || Tree::new(s),
+                |t, &(o, i)| {
+                    let (ol, olen) = (&families[o].loops[i], families[o].lengths[i]);
+                    t.band_within(s, ol, BAND * olen, max)
+                },
+            )
+            .collect();
+        let mut band_of: HashMap<(usize, usize), Option<Band>> = HashMap::new();
+        for (&(o, i), members) in pairs.iter().zip(made) {
+            let band = members.map(|m| {
+                let (ol, olen) = (&self.families[o].loops[i], self.families[o].lengths[i]);
+                self.bands.push((ol.clone(), BAND * olen));
+                ((self.bands.len() - 1) as u32, m)
+            });
+            band_of.insert((o, i), band);
+        }
         for &(f, k, i) in local {
             let o = (f + 1) % nf;
-            let (ol, olen) = (&self.families[o].loops[i], self.families[o].lengths[i]);
-            let bands = &mut self.bands;
-            let entry = band_of.entry((o, i)).or_insert_with(|| {
-                let members = t.band(self.s, ol, BAND * olen);
-                // A band over a tenth of the surface is no local search: its trees would
-                // cost what the roots skipped above would have.
-                (members.len() as f64 <= LOCAL_BAND * n).then(|| {
-                    bands.push((ol.clone(), BAND * olen));
-                    ((bands.len() - 1) as u32, members)
-                })
-            });
+            let olen = self.families[o].lengths[i];
+            let entry = &band_of[&(o, i)];
             let Some((b, members)) = entry else {
                 continue;
             };
@@ -861,6 +889,7 @@ fn tighten_in_place(
                 before: lengths.iter().sum(),
                 classes: cls.iter().map(|c| coords.of(c)).collect(),
                 roots: vec![u32::MAX; loops.len()],
+                keys: vec![(u32::MAX, u32::MAX, u32::MAX, u32::MAX); loops.len()],
                 loops: loops.clone(),
                 lengths,
             }

@@ -342,8 +342,38 @@ impl Tree {
     /// corridor to which the trees that refine loop `l` are confined. A multi-source
     /// Dijkstra in this tree's scratch, which it leaves empty.
     pub(super) fn band(&mut self, s: &Surface, l: &[Vec<u32>], width: f64) -> Vec<u32> {
+        self.band_within(s, l, width, usize::MAX)
+            .expect("a band of any size is kept")
+    }
+
+    /// [`Tree::band`], or `None` as soon as it holds more than `max` vertices.
+    pub(super) fn band_within(
+        &mut self,
+        s: &Surface,
+        l: &[Vec<u32>],
+        width: f64,
+        max: usize,
+    ) -> Option<Vec<u32>> {
+        // One instance per precision, as for the trees: this runs once per band and batch,
+        // over as many vertices as the trees confined to it.
+        match s.positions.points() {
+            Points::Single(p) => self.band_in(s, l, width, max, |i| p[i].map(f64::from)),
+            Points::Double(p) => self.band_in(s, l, width, max, |i| p[i]),
+        }
+    }
+
+    #[inline(always)]
+    fn band_in(
+        &mut self,
+        s: &Surface,
+        l: &[Vec<u32>],
+        width: f64,
+        max: usize,
+        position: impl Fn(usize) -> [f64; 3],
+    ) -> Option<Vec<u32>> {
         self.reset(&s.link);
         let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
+        let sealed = s.seals.is_some();
         let node = |dist: f64| Node {
             dist,
             parent: UNSEEN,
@@ -353,50 +383,68 @@ impl Tree {
             jump: 0,
             _pad: 0,
         };
+        let Tree {
+            at, nodes, heap, ..
+        } = self;
+        let at: &mut [u32] = at;
         // Every vertex reached, to reset `at` (the nodes do not name their vertices here).
         let mut reached = Vec::new();
         for w in l {
             for &v in w {
-                if self.at[v as usize] == UNSEEN {
-                    self.at[v as usize] = self.nodes.len() as u32;
-                    self.nodes.push(node(0.0));
+                if at[v as usize] == UNSEEN {
+                    at[v as usize] = nodes.len() as u32;
+                    nodes.push(node(0.0));
                     reached.push(v);
-                    self.heap.push(0.0, v);
+                    heap.push(0.0, v);
                 }
             }
         }
         let mut out = Vec::new();
-        while let Some((d, x)) = self.heap.pop() {
-            let tx = self.at[x as usize] as usize;
-            if self.nodes[tx].depth != UNSEEN || d > self.nodes[tx].dist {
+        while let Some((d, x)) = heap.pop() {
+            let xi = x as usize;
+            let tx = at[xi] as usize;
+            if nodes[tx].depth != UNSEEN || d > nodes[tx].dist {
                 continue;
             }
-            self.nodes[tx].depth = 0;
+            nodes[tx].depth = 0;
             out.push(x);
-            for h in starts[x as usize]..starts[x as usize + 1] {
+            if out.len() > max {
+                break;
+            }
+            let px = position(xi);
+            for h in starts[xi]..starts[xi + 1] {
                 let y = link[h as usize];
-                let nd = d + edge_weight(s, x, y);
+                let yi = y as usize;
+                // The sum of `edge_weight`, inlined.
+                let mut nd = d + distance(px, position(yi));
+                if sealed {
+                    nd += seal_penalty(s, xi, yi);
+                }
                 if nd > width {
                     continue;
                 }
-                let ty = self.at[y as usize];
+                let ty = at[yi];
                 if ty == UNSEEN {
-                    self.at[y as usize] = self.nodes.len() as u32;
-                    self.nodes.push(node(nd));
+                    at[yi] = nodes.len() as u32;
+                    nodes.push(node(nd));
                     reached.push(y);
-                    self.heap.push(nd, y);
-                } else if nd < self.nodes[ty as usize].dist {
-                    self.nodes[ty as usize].dist = nd;
-                    self.heap.push(nd, y);
+                    heap.push(nd, y);
+                } else if nd < nodes[ty as usize].dist {
+                    nodes[ty as usize].dist = nd;
+                    heap.push(nd, y);
                 }
             }
         }
         for v in reached {
-            self.at[v as usize] = UNSEEN;
+            at[v as usize] = UNSEEN;
         }
-        self.nodes.clear();
+        nodes.clear();
+        heap.clear();
+        if out.len() > max {
+            return None;
+        }
         out.sort_unstable();
-        out
+        Some(out)
     }
 
     /// The tree path from `x` up to the root, `x` first.
