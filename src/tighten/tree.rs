@@ -40,6 +40,22 @@ struct Node {
     _pad: u32,
 }
 
+impl Node {
+    /// A vertex reached at `dist` from `parent` (`UNSEEN` for a root) by half-edge `edge`,
+    /// not settled yet.
+    fn reached(dist: f64, parent: u32, edge: u32) -> Node {
+        Node {
+            dist,
+            parent,
+            edge,
+            cls: 0,
+            depth: UNSEEN,
+            jump: 0,
+            _pad: 0,
+        }
+    }
+}
+
 /// The priority queue of Dijkstra: distances as their bit patterns (non-negative floats
 /// order as their bits do), ties by vertex id, so a tree is a function of its root alone.
 /// A binary heap: the front of a ball is small and stays in cache, and on rolling_stage it
@@ -248,15 +264,7 @@ impl Tree {
             sealed,
         };
         at[root as usize] = 0;
-        nodes.push(Node {
-            dist: 0.0,
-            parent: UNSEEN,
-            edge: 0,
-            cls: 0,
-            depth: UNSEEN,
-            jump: 0,
-            _pad: 0,
-        });
+        nodes.push(Node::reached(0.0, UNSEEN, 0));
         for _ in 0..w {
             class.push(0);
         }
@@ -314,15 +322,7 @@ impl Tree {
                 }
                 if ty == UNSEEN {
                     at[yi] = nodes.len() as u32;
-                    nodes.push(Node {
-                        dist: nd,
-                        parent: x,
-                        edge: h,
-                        cls: 0,
-                        depth: UNSEEN,
-                        jump: 0,
-                        _pad: 0,
-                    });
+                    nodes.push(Node::reached(nd, x, h));
                     heap.push(nd, y);
                 } else {
                     let n = &mut nodes[ty as usize];
@@ -374,15 +374,7 @@ impl Tree {
         self.reset(&s.link);
         let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
         let sealed = s.seals.is_some();
-        let node = |dist: f64| Node {
-            dist,
-            parent: UNSEEN,
-            edge: 0,
-            cls: 0,
-            depth: UNSEEN,
-            jump: 0,
-            _pad: 0,
-        };
+        let node = |dist: f64| Node::reached(dist, UNSEEN, 0);
         let Tree {
             at, nodes, heap, ..
         } = self;
