@@ -36,7 +36,7 @@
 //! `Run::refining_roots`), so the guarantee above holds for `refine_spacing = 0`.
 //!
 //! `HANTUN_TIGHTEN_DEBUG=1` prints each batch of trees on stderr (roots, radius, settled
-//! vertices, seconds), for benchmarks.
+//! vertices, seconds) and the time of the steps between them, for benchmarks.
 //!
 //! The first round starts from Step 5's loops, which are long: a lock step of all roots at
 //! one radius `R` that doubles (roots spread along the loops every `spacing * R`, plus
@@ -55,9 +55,12 @@
 //! by that order whatever thread found them, and trees break their ties by vertex id: the
 //! result does not depend on the number of threads.
 //!
-//! Memory: edge lengths are computed where they are needed, from the positions, and classes
-//! are looked up by half-edge, so beyond the surface and [`Classes`] each thread holds 4
-//! bytes and a bit per vertex and 32 per vertex of the ball it is growing.
+//! Memory: edge lengths are computed once, 8 bytes a half-edge from the surface's store (the
+//! trees' hottest step reads them in order), and classes are looked up by half-edge, so
+//! beyond the surface, [`Classes`] and the lengths each thread holds 4 bytes and a bit per
+//! vertex and 32 per vertex of the ball it is growing. A candidate that is the best of its
+//! class keeps its walk, taken from its tree when that tree is done, so the greedy step
+//! does not grow trees again: one walk per class of the pool.
 
 use std::cmp::Ordering;
 use std::collections::HashMap;
@@ -160,9 +163,9 @@ fn walks_class(s: &Surface, ann: &Classes, w: &Walks) -> Vec<u64> {
     c
 }
 
-/// A canonical loop kept as the best of its class: its length and the key that rebuilds
-/// it (and breaks ties).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A canonical loop kept as the best of its class: its length, the key that rebuilds it
+/// (and breaks ties), and its walk, taken from its tree when that tree is done.
+#[derive(Debug, Clone, PartialEq)]
 struct Cand {
     length: f64,
     root: u32,
@@ -170,6 +173,8 @@ struct Cand {
     v: u32,
     /// The band the tree was confined to ([`NO_BAND`]: none).
     band: u32,
+    /// The closed walk (`None` until its tree has finished growing).
+    walk: Option<std::sync::Arc<[u32]>>,
 }
 
 /// A band made for a local search: its index in `Run::bands` and its vertices in id order.
@@ -201,8 +206,13 @@ impl Cand {
 }
 
 /// A loop the greedy step may choose: its length, its key (`(u32::MAX, i, 0, 0)` for
-/// current loop `i`), its class.
-type Choice<'a> = (f64, (u32, u32, u32, u32), &'a [u64]);
+/// current loop `i`), its class, its walk when its tree gave it.
+type Choice<'a> = (
+    f64,
+    (u32, u32, u32, u32),
+    &'a [u64],
+    Option<&'a std::sync::Arc<[u32]>>,
+);
 
 /// Which roots a level of the lock step grows: from the run, the radius, which families are
 /// complete and the level.
@@ -211,15 +221,19 @@ type LevelRoots<'a> = dyn Fn(&Run<'_>, f64, &[bool], u32) -> Vec<u32> + 'a;
 /// Per family: the best candidate of each class (adapted coordinates).
 type Pool = Vec<HashMap<Box<[u64]>, Cand>>;
 
-fn offer(map: &mut HashMap<Box<[u64]>, Cand>, class: &[u64], c: Cand) {
+/// Keeps `c` if it is the best of its class in `map`; returns whether it was kept.
+fn offer(map: &mut HashMap<Box<[u64]>, Cand>, class: &[u64], c: Cand) -> bool {
     match map.get_mut(class) {
         Some(b) => {
             if c.cmp(b) == Ordering::Less {
                 *b = c;
+                return true;
             }
+            false
         }
         None => {
             map.insert(class.into(), c);
+            true
         }
     }
 }
@@ -266,6 +280,8 @@ impl Family {
 
 struct Run<'a> {
     s: &'a Surface,
+    /// Edge lengths by half-edge ([`tree::lengths`]).
+    lengths: crate::storage::Array<f64>,
     ann: &'a Classes,
     coords: Coords,
     families: Vec<Family>,
@@ -336,19 +352,24 @@ impl Run<'_> {
         let limits = self.limits();
         let (s, ann, coords, observer) = (self.s, self.ann, &self.coords, self.observer);
         let bands = &self.bands;
+        let lengths: &[f64] = &self.lengths;
         let nf = self.families.len();
         observer.add_work(todo.len() as u64);
         let settled = std::sync::atomic::AtomicUsize::new(0);
         let free_settled = std::sync::atomic::AtomicUsize::new(0);
         let nfree = todo.iter().filter(|x| x.2 == NO_BAND).count();
         let t0 = std::time::Instant::now();
+        let best = &self.pool;
         let found: Pool = jobs
             .par_iter()
             .fold(
                 || (None::<Tree>, vec![HashMap::new(); nf]),
                 |(t, mut pool), (band, roots)| {
-                    let mut t = t.unwrap_or_else(|| Tree::new(s));
+                    let mut t = t.unwrap_or_else(|| Tree::new(s, lengths));
                     let members = bands.get(*band as usize).map(|(l, w)| t.band(s, l, *w));
+                    // The classes whose best (in this fold) the tree found: their walks are
+                    // taken from it once it is done, instead of growing it again to choose.
+                    let mut fresh: Vec<(usize, Box<[u64]>)> = Vec::new();
                     for &(root, radius) in roots {
                         let mut emit = |f: tree::Found<'_>| {
                             let c = Cand {
@@ -357,12 +378,25 @@ impl Run<'_> {
                                 u: f.u,
                                 v: f.v,
                                 band: *band,
+                                walk: None,
                             };
-                            offer(&mut pool[f.family], f.class, c);
+                            // Only what beats the best before this batch can matter.
+                            let beaten = best[f.family]
+                                .get(f.class)
+                                .map_or(true, |b| c.cmp(b) == Ordering::Less);
+                            if beaten && offer(&mut pool[f.family], f.class, c) {
+                                fresh.push((f.family, f.class.into()));
+                            }
                         };
                         let with = Some((coords, &limits[..]));
                         let members = members.as_deref();
                         t.grow_emitting(s, ann, with, root, radius, None, members, &mut emit);
+                        for (f, class) in fresh.drain(..) {
+                            let c = pool[f].get_mut(&class).expect("offered above");
+                            if c.walk.is_none() && c.root == root && c.band == *band {
+                                c.walk = Some(t.loop_of(c.u, c.v).into());
+                            }
+                        }
                         settled.fetch_add(t.settled, std::sync::atomic::Ordering::Relaxed);
                         if members.is_none() {
                             free_settled.fetch_add(t.settled, std::sync::atomic::Ordering::Relaxed);
@@ -431,32 +465,33 @@ impl Run<'_> {
             let fam = &self.families[f];
             let g = fam.loops.len();
             let limit = fam.limit();
-            // (length, key, class): current loops after canonical ones of equal length.
+            // (length, key, class, walk): current loops after canonical ones of equal length.
             let mut all: Vec<Choice<'_>> = fam
                 .lengths
                 .iter()
                 .zip(&fam.classes)
                 .enumerate()
-                .map(|(i, (&l, c))| (l, (u32::MAX, i as u32, 0, 0), &c[..]))
+                .map(|(i, (&l, c))| (l, (u32::MAX, i as u32, 0, 0), &c[..], None))
                 .collect();
             all.extend(
                 self.pool[f]
                     .iter()
                     .filter(|(_, c)| c.length < limit)
-                    .map(|(k, c)| (c.length, c.key(), &k[..])),
+                    .map(|(k, c)| (c.length, c.key(), &k[..], c.walk.as_ref())),
             );
             all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             let mut e = Echelon::default();
             let mut picked = Vec::with_capacity(g);
-            for (_, key, class) in all {
+            for (_, key, class, walk) in all {
                 if picked.len() == g {
                     break;
                 }
                 if e.insert(class) {
-                    picked.push((key, class.to_vec()));
+                    picked.push((key, class.to_vec(), walk.cloned()));
                 }
             }
             let (s, ann, bands) = (self.s, self.ann, &self.bands);
+            let lengths: &[f64] = &self.lengths;
             // A candidate chosen before keeps its walk: rebuilding it would grow its tree
             // again for the same path.
             let kept: HashMap<(u32, u32, u32, u32), usize> =
@@ -465,13 +500,15 @@ impl Run<'_> {
                 .par_iter()
                 .map_init(
                     || None,
-                    |t: &mut Option<Tree>, (key @ (root, u, v, band), _)| {
+                    |t: &mut Option<Tree>, (key @ (root, u, v, band), _, walk)| {
                         if *root == u32::MAX {
                             fam.loops[*u as usize].clone()
                         } else if let Some(&i) = kept.get(key) {
                             fam.loops[i].clone()
+                        } else if let Some(w) = walk {
+                            vec![w.to_vec()]
                         } else {
-                            let t = t.get_or_insert_with(|| Tree::new(s));
+                            let t = t.get_or_insert_with(|| Tree::new(s, lengths));
                             let band = bands.get(*band as usize).map(|(l, w)| t.band(s, l, *w));
                             vec![t.walk(s, ann, *root, *u, *v, band.as_deref())]
                         }
@@ -483,9 +520,9 @@ impl Run<'_> {
             if picked.len() == g && total < fam.total() * (1.0 - 1e-12) {
                 changed = true;
                 let fam = &mut self.families[f];
-                fam.roots = picked.iter().map(|((r, _, _, _), _)| *r).collect();
-                fam.keys = picked.iter().map(|(k, _)| *k).collect();
-                fam.classes = picked.into_iter().map(|(_, c)| c).collect();
+                fam.roots = picked.iter().map(|((r, _, _, _), _, _)| *r).collect();
+                fam.keys = picked.iter().map(|(k, _, _)| *k).collect();
+                fam.classes = picked.into_iter().map(|(_, c, _)| c).collect();
                 fam.loops = walks;
                 fam.lengths = lengths;
             }
@@ -548,7 +585,7 @@ impl Run<'_> {
                 for (p, picked, window) in windows(self.s, l, gap, WINDOW * gap) {
                     let grown = &self.grown;
                     let covered = || {
-                        tree::any_within(self.s, p, NEAR * gap, |v| {
+                        tree::any_within(self.s, &self.lengths, p, NEAR * gap, |v| {
                             grown.get(&v).is_some_and(|&g| g >= r)
                         })
                     };
@@ -589,10 +626,11 @@ impl Run<'_> {
             .collect();
         let max = (LOCAL_BAND * self.s.vertex_count() as f64) as usize;
         let (s, families) = (self.s, &self.families);
+        let lengths: &[f64] = &self.lengths;
         let made: Vec<Option<Vec<u32>>> = pairs
             .par_iter()
             .map_init(
-                || Tree::new(s),
+                || Tree::new(s, lengths),
                 |t, &(o, i)| {
                     let (ol, olen) = (&families[o].loops[i], families[o].lengths[i]);
                     t.band_within(s, ol, BAND * olen, max)
@@ -708,16 +746,20 @@ impl Run<'_> {
         let mut levels = 0;
         let mut complete = vec![false; self.families.len()];
         loop {
-            let batch = roots(self, r, &complete, levels)
+            let t0 = std::time::Instant::now();
+            let batch: Vec<(u32, f64)> = roots(self, r, &complete, levels)
                 .into_iter()
                 .map(|p| (p, r))
                 .collect();
+            debug_time("level roots", t0);
             levels += 1;
             self.grow(batch);
             for (f, done) in complete.iter_mut().enumerate() {
                 if !*done && self.spanned_within(f, 2.0 * r) {
                     *done = true;
+                    let t0 = std::time::Instant::now();
                     self.choose_family(f);
+                    debug_time("choose", t0);
                 }
             }
             if complete.iter().all(|&c| c) || r >= top {
@@ -725,6 +767,13 @@ impl Run<'_> {
             }
             r = (2.0 * r).min(top);
         }
+    }
+}
+
+/// With `HANTUN_TIGHTEN_DEBUG`, prints the time since `t0` of a step other than the trees.
+fn debug_time(what: &str, t0: std::time::Instant) {
+    if std::env::var_os("HANTUN_TIGHTEN_DEBUG").is_some() {
+        eprintln!("{what}: {:.3} s", t0.elapsed().as_secs_f64());
     }
 }
 
@@ -830,7 +879,9 @@ pub fn tighten_families(
     if s.vertex_count() < LOCAL_MIN {
         return tighten_in_place(s, ann, families, seeds, options, observer);
     }
+    let t0 = std::time::Instant::now();
     let local = Local::new(s, ann);
+    debug_time("local copy", t0);
     let to = |w: &Vec<u32>, map: &[u32]| w.iter().map(|&v| map[v as usize]).collect();
     let families: Vec<Vec<Walks>> = families
         .iter()
@@ -898,6 +949,7 @@ fn tighten_in_place(
     let nf = fams.len();
     let mut run = Run {
         s,
+        lengths: tree::lengths(s),
         ann,
         coords,
         families: fams,
@@ -929,7 +981,7 @@ fn tighten_in_place(
                         Vec::new()
                     };
                     if !complete.iter().any(|&c| c) {
-                        roots.extend(tree::net(run.s, spacing * r));
+                        roots.extend(tree::net(run.s, &run.lengths, spacing * r));
                     } else {
                         for f in (0..nf).filter(|&f| complete[f]) {
                             roots.extend(run.along(f, spacing * r));
@@ -937,15 +989,21 @@ fn tighten_in_place(
                     }
                     roots
                 });
+                let t0 = std::time::Instant::now();
                 run.choose();
+                debug_time("choose", t0);
                 for _ in 0..options.max_rounds {
+                    let t0 = std::time::Instant::now();
                     let roots = run.refining_roots(options.refine_spacing);
+                    debug_time("refining roots", t0);
                     let Refining { roots, confined } = roots;
                     if run.grow_banded(roots, confined) == 0 {
                         break;
                     }
                     rounds += 1;
+                    let t0 = std::time::Instant::now();
                     run.choose();
+                    debug_time("choose", t0);
                 }
             }
         }

@@ -16,7 +16,8 @@
 
 use super::coords::{family_of, Coords};
 use super::Classes;
-use crate::mesh::Points;
+use rayon::prelude::*;
+
 use crate::storage::Array;
 use crate::topology::surface::Surface;
 
@@ -110,6 +111,32 @@ pub(super) fn edge_weight(s: &Surface, u: u32, v: u32) -> f64 {
     distance(p.get(u as usize), p.get(v as usize)) + seal_penalty(s, u as usize, v as usize)
 }
 
+/// The length of every edge by half-edge (`s.link`'s order), without seal penalties: the
+/// trees read one sequential entry per edge they relax instead of two positions and a
+/// square root, the hottest step of tightening (8 bytes a half-edge, from the store). The
+/// same bits as [`distance`] from either end, since squares of opposite differences are
+/// equal.
+pub(super) fn lengths(s: &Surface) -> Array<f64> {
+    let p = s.positions.points();
+    let mut out: Array<f64> = s.store().filled(s.link.len(), 0.0);
+    let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
+    out.par_chunks_mut(1 << 14)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            let first = c << 14;
+            // The vertex owning half-edge `first`: the last start at or before it.
+            let mut x = starts.partition_point(|&st| st as usize <= first) - 1;
+            for (k, l) in chunk.iter_mut().enumerate() {
+                let h = first + k;
+                while starts[x + 1] as usize <= h {
+                    x += 1;
+                }
+                *l = distance(p.get(x), p.get(link[h] as usize));
+            }
+        });
+    out
+}
+
 /// A canonical loop found by a tree: `(family, class, length, u, v)`.
 pub(super) struct Found<'a> {
     pub family: usize,
@@ -127,7 +154,9 @@ pub(super) struct Found<'a> {
 /// tree paths once per settled vertex whose parent edge has a non-zero class. So a tree's
 /// memory follows its ball, not the mesh. All are store arrays: a ball of millions of
 /// vertices on a huge mesh spills under a budget instead of staying on the heap.
-pub(super) struct Tree {
+pub(super) struct Tree<'a> {
+    /// The surface's edge lengths by half-edge ([`lengths`]).
+    lengths: &'a [f64],
     at: Array<u32>,
     /// The root first; the vertex of any other is the far end of its [`Node::edge`].
     nodes: Array<Node>,
@@ -141,10 +170,11 @@ pub(super) struct Tree {
     pub settled: usize,
 }
 
-impl Tree {
-    pub(super) fn new(s: &Surface) -> Self {
+impl<'a> Tree<'a> {
+    pub(super) fn new(s: &Surface, lengths: &'a [f64]) -> Self {
         let (store, n) = (s.store(), s.vertex_count());
         Tree {
+            lengths,
             at: store.filled(n, UNSEEN),
             nodes: store.with_capacity(0),
             root: UNSEEN,
@@ -202,17 +232,7 @@ impl Tree {
         }
         let confined = band.is_some();
         let band = band.map(|_| &mask[..]);
-        // One instance per precision: the position read is then a plain load.
-        match s.positions.points() {
-            Points::Single(p) => {
-                self.grow_in(s, ann, coords, root, radius, until, band, emit, |i| {
-                    p[i].map(f64::from)
-                })
-            }
-            Points::Double(p) => {
-                self.grow_in(s, ann, coords, root, radius, until, band, emit, |i| p[i])
-            }
-        }
+        self.grow_in(s, ann, coords, root, radius, until, band, emit);
         if confined {
             mask.fill(0);
         }
@@ -231,7 +251,6 @@ impl Tree {
         until: Option<[u32; 2]>,
         band: Option<&[u64]>,
         emit: &mut dyn FnMut(Found<'_>),
-        position: impl Fn(usize) -> [f64; 3],
     ) {
         self.reset(&s.link);
         self.root = root;
@@ -250,8 +269,10 @@ impl Tree {
             class,
             heap,
             settled,
+            lengths,
             ..
         } = self;
+        let lengths: &[f64] = lengths;
         let at: &mut [u32] = at;
         let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
         let sealed = s.seals.is_some();
@@ -262,6 +283,7 @@ impl Tree {
             limits,
             w,
             sealed,
+            lengths,
         };
         at[root as usize] = 0;
         nodes.push(Node::reached(0.0, UNSEEN, 0));
@@ -289,7 +311,6 @@ impl Tree {
                     }
                 }
             }
-            let px = position(xi);
             for h in starts[xi]..starts[xi + 1] {
                 let y = link[h as usize];
                 let yi = y as usize;
@@ -303,7 +324,7 @@ impl Tree {
                             ty: ty as usize,
                             h,
                         };
-                        close(&ctx, nodes, at, class, &mut xw, ends, &position, emit);
+                        close(&ctx, nodes, at, class, &mut xw, ends, emit);
                     }
                     continue;
                 }
@@ -312,7 +333,7 @@ impl Tree {
                         continue;
                     }
                 }
-                let mut nd = d + distance(px, position(yi));
+                let mut nd = d + lengths[h as usize];
                 if sealed {
                     nd += seal_penalty(s, xi, yi);
                 }
@@ -354,31 +375,24 @@ impl Tree {
         width: f64,
         max: usize,
     ) -> Option<Vec<u32>> {
-        // One instance per precision, as for the trees: this runs once per band and batch,
-        // over as many vertices as the trees confined to it.
-        match s.positions.points() {
-            Points::Single(p) => self.band_in(s, l, width, max, |i| p[i].map(f64::from)),
-            Points::Double(p) => self.band_in(s, l, width, max, |i| p[i]),
-        }
+        self.band_in(s, l, width, max)
     }
 
     #[inline(always)]
-    fn band_in(
-        &mut self,
-        s: &Surface,
-        l: &[Vec<u32>],
-        width: f64,
-        max: usize,
-        position: impl Fn(usize) -> [f64; 3],
-    ) -> Option<Vec<u32>> {
+    fn band_in(&mut self, s: &Surface, l: &[Vec<u32>], width: f64, max: usize) -> Option<Vec<u32>> {
         self.reset(&s.link);
         let (link, starts): (&[u32], &[u32]) = (&s.link, &s.link_start);
         let sealed = s.seals.is_some();
         let node = |dist: f64| Node::reached(dist, UNSEEN, 0);
         let Tree {
-            at, nodes, heap, ..
+            at,
+            nodes,
+            heap,
+            lengths,
+            ..
         } = self;
         let at: &mut [u32] = at;
+        let lengths: &[f64] = lengths;
         // Every vertex reached, to reset `at` (the nodes do not name their vertices here).
         let mut reached = Vec::new();
         for w in l {
@@ -403,12 +417,11 @@ impl Tree {
             if out.len() > max {
                 break;
             }
-            let px = position(xi);
             for h in starts[xi]..starts[xi + 1] {
                 let y = link[h as usize];
                 let yi = y as usize;
                 // The sum of `edge_weight`, inlined.
-                let mut nd = d + distance(px, position(yi));
+                let mut nd = d + lengths[h as usize];
                 if sealed {
                     nd += seal_penalty(s, xi, yi);
                 }
@@ -467,6 +480,11 @@ impl Tree {
     ) -> Vec<u32> {
         let until = Some([u, v]);
         self.grow_emitting(s, ann, None, root, f64::INFINITY, until, band, &mut |_| {});
+        self.loop_of(u, v)
+    }
+
+    /// The closed walk of the canonical loop of edge `(u, v)`, both settled in this tree.
+    pub(super) fn loop_of(&self, u: u32, v: u32) -> Vec<u32> {
         let mut a = self.path_to_root(u);
         let mut b = self.path_to_root(v);
         // Drop the shared part above the common ancestor (keep the ancestor once).
@@ -489,6 +507,7 @@ struct Scan<'a> {
     /// Words of a class.
     w: usize,
     sealed: bool,
+    lengths: &'a [f64],
 }
 
 /// A non-tree edge between two settled vertices: its ends, their nodes, its half-edge.
@@ -558,7 +577,6 @@ fn close(
     class: &[u64],
     xw: &mut [u64],
     e: Ends,
-    position: &impl Fn(usize) -> [f64; 3],
     emit: &mut dyn FnMut(Found<'_>),
 ) {
     let Ends { x, y, tx, ty, h } = e;
@@ -587,7 +605,7 @@ fn close(
         return;
     };
     let (lo, hi) = if x < y { (xi, yi) } else { (yi, xi) };
-    let mut edge = distance(position(lo), position(hi));
+    let mut edge = ctx.lengths[h as usize];
     if ctx.sealed {
         edge += seal_penalty(ctx.s, lo, hi);
     }
@@ -638,7 +656,13 @@ fn ancestor(nodes: &[Node], at: &[u32], mut a: usize, mut b: usize) -> usize {
 }
 
 /// Whether some vertex within `delta` (along edges) of `p` satisfies `hit`.
-pub(super) fn any_within(s: &Surface, p: u32, delta: f64, hit: impl Fn(u32) -> bool) -> bool {
+pub(super) fn any_within(
+    s: &Surface,
+    lengths: &[f64],
+    p: u32,
+    delta: f64,
+    hit: impl Fn(u32) -> bool,
+) -> bool {
     let mut near: std::collections::HashMap<u32, f64> = std::collections::HashMap::new();
     let mut heap = Heap::default();
     heap.clear();
@@ -655,7 +679,7 @@ pub(super) fn any_within(s: &Surface, p: u32, delta: f64, hit: impl Fn(u32) -> b
         let xi = x as usize;
         for h in starts[xi]..starts[xi + 1] {
             let y = link[h as usize];
-            let nd = d + edge_weight(s, x, y);
+            let nd = d + lengths[h as usize] + seal_penalty(s, xi, y as usize);
             if nd <= delta && near.get(&y).map_or(true, |&e| nd < e) {
                 near.insert(y, nd);
                 heap.push(nd, y);
@@ -669,7 +693,7 @@ pub(super) fn any_within(s: &Surface, p: u32, delta: f64, hit: impl Fn(u32) -> b
 /// in id order (the sweep order, so roots come in height bands) and one becomes a root when
 /// no root so far is within `delta`; a multi-source Dijkstra from the roots so far, pruned
 /// where it does not bring a vertex closer, keeps each vertex's distance to the nearest.
-pub(super) fn net(s: &Surface, delta: f64) -> Vec<u32> {
+pub(super) fn net(s: &Surface, lengths: &[f64], delta: f64) -> Vec<u32> {
     let n = s.vertex_count();
     let mut near: Array<f64> = s.store().filled(n, f64::INFINITY);
     let mut heap = Heap::default();
@@ -690,7 +714,7 @@ pub(super) fn net(s: &Surface, delta: f64) -> Vec<u32> {
             }
             for h in starts[xi]..starts[xi + 1] {
                 let y = link[h as usize];
-                let nd = d + edge_weight(s, x, y);
+                let nd = d + lengths[h as usize] + seal_penalty(s, xi, y as usize);
                 if nd <= delta && nd < near[y as usize] {
                     near[y as usize] = nd;
                     heap.push(nd, y);
