@@ -454,6 +454,10 @@ impl Run<'_> {
         for f in 0..self.families.len() {
             changed |= self.choose_family(f);
         }
+        if std::env::var_os("HANTUN_TIGHTEN_DEBUG").is_some() {
+            let totals: Vec<f64> = self.families.iter().map(Family::total).collect();
+            eprintln!("totals: {totals:?}");
+        }
         changed
     }
 
