@@ -186,8 +186,12 @@ const NO_BAND: u32 = u32::MAX;
 /// A refining window, as a fraction of the spacing of the roots along a loop.
 const WINDOW: f64 = 0.25;
 /// The width of the band that confines the trees refining a loop, as a fraction of its
-/// length.
-const BAND: f64 = 0.25;
+/// length (3/16: a quarter settled a twentieth more on heptoroid for the same totals on
+/// every shared mesh, an eighth lost 0.003 % on rolling_stage's handles).
+const BAND: f64 = 0.1875;
+/// The width of the band of a local search around a loop whose dual was rooted before, as
+/// a fraction of its length (narrower bands pass [`LOCAL_BAND`] more often and cost more).
+const LOCAL_WIDTH: f64 = 0.25;
 /// How near (as a fraction of the spacing) a root already grown makes a new one needless.
 const NEAR: f64 = 0.5;
 /// The largest band (as a fraction of the surface's vertices) in which a loop whose dual
@@ -546,7 +550,7 @@ impl Run<'_> {
     ///   to fine, by local steps). These trees refine the loop their vertex found: they are
     ///   grown to its length (a shorter loop of its family through them lies within half of
     ///   it; twice that lets them find a neighbour of the loop too) and confined to a band
-    ///   a quarter of its length wide around it.
+    ///   3/16 of its length wide around it ([`BAND`]).
     /// - Where the other family's loop that a loop's roots would look for is covered
     ///   already (`Run::along_radii`), only the roots of that loop within a band around the
     ///   covered loop, confined to it and grown to half its length: a local search for a
@@ -637,7 +641,7 @@ impl Run<'_> {
                 || Tree::new(s, lengths),
                 |t, &(o, i)| {
                     let (ol, olen) = (&families[o].loops[i], families[o].lengths[i]);
-                    t.band_within(s, ol, BAND * olen, max)
+                    t.band_within(s, ol, LOCAL_WIDTH * olen, max)
                 },
             )
             .collect();
@@ -645,7 +649,7 @@ impl Run<'_> {
         for (&(o, i), members) in pairs.iter().zip(made) {
             let band = members.map(|m| {
                 let (ol, olen) = (&self.families[o].loops[i], self.families[o].lengths[i]);
-                self.bands.push((ol.clone(), BAND * olen));
+                self.bands.push((ol.clone(), LOCAL_WIDTH * olen));
                 ((self.bands.len() - 1) as u32, m)
             });
             band_of.insert((o, i), band);
