@@ -50,7 +50,15 @@ pub fn info(
     format: Option<InputFormat>,
     intersections: bool,
 ) -> Result<(), Failure> {
-    let (mesh, _) = input::read(file, format.map(Format::from), &Store::in_memory())?;
+    // The default budget of `hantun loops` (half the available memory, at most three
+    // quarters of the data limit): the mesh and the analysis's tables (`analyze` takes the
+    // mesh's store) spill to the system's temporary directory beyond it, so that `info`
+    // runs wherever `loops` does. Where no file can be made there, everything stays on the
+    // heap, as before there was a budget.
+    let store = run::Options::default()
+        .store()
+        .unwrap_or_else(|_| Store::in_memory());
+    let (mesh, _) = input::read(file, format.map(Format::from), &store)?;
     let mut info = topology::analyze(&mesh);
     if intersections {
         info.self_intersections = Some(topology::intersect::self_intersections(&mesh));

@@ -4,14 +4,24 @@
 //! by hashing: a sort is one sequential pass over memory that parallelises (rayon), where a
 //! hash map of 30M edges is a cache miss per insertion. The sorted order also makes every
 //! report independent of the thread count.
+//!
+//! The table is the largest array of the topology analysis (16 bytes per half-edge, 48 per
+//! triangle): its arrays come from a [`Store`] ([`EdgeTable::build_in`]), so that under a
+//! memory budget they are a spill file sorted in place, not heap.
 
+use bytemuck::{Pod, Zeroable};
 use rayon::prelude::*;
 
 use crate::mesh::VertexId;
+use crate::storage::{Array, Store};
 
 /// One side of a triangle: the corner `slot` (0, 1, 2) of `face` starts it, and it runs to
 /// the next corner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+///
+/// A fixed-width record (16 bytes, no padding), so that tables of them can live in a
+/// store's spill files.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
 pub struct HalfEdge {
     /// Undirected key: the smaller vertex in the high half, the larger in the low half.
     pub key: u64,
@@ -19,11 +29,24 @@ pub struct HalfEdge {
     pub face: u32,
     /// The corner of `face` that starts this half-edge.
     pub slot: u8,
-    /// True when the half-edge runs from the smaller to the larger vertex.
-    pub forward: bool,
+    /// 1 when the half-edge runs from the smaller to the larger vertex ([`HalfEdge::forward`]).
+    forward: u8,
+    _pad: [u8; 2],
 }
 
 impl HalfEdge {
+    /// The half-edge of `face` from its corner `slot`, which holds `a`, to the next corner,
+    /// which holds `b`.
+    pub fn new(face: u32, slot: u8, a: VertexId, b: VertexId) -> HalfEdge {
+        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+        HalfEdge {
+            key: ((lo as u64) << 32) | hi as u64,
+            face,
+            slot,
+            forward: (a < b) as u8,
+            _pad: [0; 2],
+        }
+    }
     /// The smaller vertex of the edge.
     pub fn lo(&self) -> VertexId {
         (self.key >> 32) as VertexId
@@ -32,42 +55,67 @@ impl HalfEdge {
     pub fn hi(&self) -> VertexId {
         self.key as VertexId
     }
+    /// True when the half-edge runs from the smaller to the larger vertex.
+    pub fn forward(&self) -> bool {
+        self.forward != 0
+    }
 }
+
+/// The key of the triangles left out: above every real key, since a real edge has `lo < hi`,
+/// so that the sort puts them last and a truncation drops them.
+const LEFT_OUT: u64 = u64::MAX;
 
 /// The half-edges of a set of triangles, grouped by undirected edge.
 pub struct EdgeTable {
     /// Half-edges sorted by `(key, face, slot)`.
-    pub half_edges: Vec<HalfEdge>,
+    pub half_edges: Array<HalfEdge>,
     /// `half_edges[starts[e]..starts[e + 1]]` are the sides of edge `e`.
-    pub starts: Vec<u32>,
+    pub starts: Array<u32>,
 }
 
 impl EdgeTable {
-    /// Builds the table of the triangles `faces[i]` for which `keep(i)` holds.
+    /// Builds the table of the triangles `faces[i]` for which `keep(i)` holds, on the heap.
     ///
     /// # Complexity
     /// O(F log F) time (a parallel sort of 3F records), 16 bytes per half-edge of memory.
     pub fn build(faces: &[[VertexId; 3]], keep: impl Fn(usize) -> bool + Sync) -> Self {
-        let mut half_edges: Vec<HalfEdge> = faces
-            .par_iter()
+        EdgeTable::build_in(&Store::in_memory(), faces, keep)
+    }
+
+    /// [`EdgeTable::build`] with the table's arrays from `store`: beyond its heap share the
+    /// half-edges are a spill file, sorted in place in its pages. The table is the same for
+    /// any store.
+    ///
+    /// # Complexity
+    /// As [`EdgeTable::build`]; 16 bytes per half-edge of every face (the ones left out
+    /// too, until the sort has put them last) and 4 per edge, from `store`.
+    pub fn build_in(
+        store: &Store,
+        faces: &[[VertexId; 3]],
+        keep: impl Fn(usize) -> bool + Sync,
+    ) -> Self {
+        let mut half_edges: Array<HalfEdge> = store.zeroed(3 * faces.len());
+        half_edges
+            .par_chunks_mut(3)
+            .zip(faces.par_iter())
             .enumerate()
-            .filter(|(i, _)| keep(*i))
-            .flat_map_iter(|(f, t)| {
-                (0..3u8).map(move |s| {
-                    let a = t[s as usize];
-                    let b = t[(s as usize + 1) % 3];
-                    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-                    HalfEdge {
-                        key: ((lo as u64) << 32) | hi as u64,
-                        face: f as u32,
-                        slot: s,
-                        forward: a < b,
-                    }
-                })
-            })
-            .collect();
+            .for_each(|(f, (out, t))| {
+                let kept = keep(f);
+                for s in 0..3u8 {
+                    out[s as usize] = if kept {
+                        HalfEdge::new(f as u32, s, t[s as usize], t[(s as usize + 1) % 3])
+                    } else {
+                        HalfEdge {
+                            key: LEFT_OUT,
+                            ..HalfEdge::zeroed()
+                        }
+                    };
+                }
+            });
         half_edges.par_sort_unstable_by_key(|h| (h.key, h.face, h.slot));
-        let mut starts = Vec::with_capacity(half_edges.len() / 2 + 2);
+        let kept = half_edges.partition_point(|h| h.key != LEFT_OUT);
+        half_edges.truncate(kept);
+        let mut starts: Array<u32> = store.with_capacity(half_edges.len() / 2 + 2);
         for (i, h) in half_edges.iter().enumerate() {
             if i == 0 || half_edges[i - 1].key != h.key {
                 starts.push(i as u32);
@@ -94,9 +142,10 @@ impl EdgeTable {
 
     /// All edges, each as the slice of its sides.
     pub fn iter(&self) -> impl Iterator<Item = &[HalfEdge]> + '_ {
-        self.starts
+        let (half_edges, starts): (&[HalfEdge], &[u32]) = (&self.half_edges, &self.starts);
+        starts
             .windows(2)
-            .map(|w| &self.half_edges[w[0] as usize..w[1] as usize])
+            .map(move |w| &half_edges[w[0] as usize..w[1] as usize])
     }
 }
 
@@ -156,12 +205,17 @@ mod tests {
                     .iter()
                     .map(|h| {
                         assert_eq!((h.lo(), h.hi()), (*lo, *hi));
-                        (h.face, h.slot, h.forward)
+                        (h.face, h.slot, h.forward())
                     })
                     .collect();
                 prop_assert_eq!(&got, sides);
             }
             prop_assert_eq!(table.iter().count(), map.len());
+            // In a store that spills everything: the same table.
+            let store = Store::bounded(0, None).unwrap();
+            let spilled = EdgeTable::build_in(&store, &faces, keep);
+            prop_assert_eq!(&spilled.half_edges[..], &table.half_edges[..]);
+            prop_assert_eq!(&spilled.starts[..], &table.starts[..]);
         }
     }
 
@@ -173,7 +227,7 @@ mod tests {
         for sides in table.iter() {
             assert_eq!(sides.len(), 2);
             // Consistently oriented: the two sides run in opposite directions.
-            assert_ne!(sides[0].forward, sides[1].forward);
+            assert_ne!(sides[0].forward(), sides[1].forward());
         }
     }
 }

@@ -25,7 +25,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::mesh::{Mesh, VertexId};
-use crate::storage::Array;
+use crate::storage::{Array, Store};
 use edges::EdgeTable;
 use unionfind::{ParityUnionFind, UnionFind};
 
@@ -188,10 +188,18 @@ fn is_degenerate(t: &[VertexId; 3]) -> bool {
 
 /// Measures the topology of `mesh`.
 ///
+/// Its tables (the edge table, the union-finds over vertices, corners and faces, the sort of
+/// duplicate faces) are [`Array`]s of the store of the mesh's arrays (`mesh.positions`'s),
+/// as every stage after the reader takes its store: a mesh read into a bounded store
+/// ([`crate::input::read`] with [`Store::bounded`]) is analyzed within its budget, its
+/// tables in spill files beyond the store's heap share. The result is the same for any
+/// store.
+///
 /// # Complexity
 /// O(F log F) time, dominated by two parallel sorts (the edge table, duplicate faces);
-/// about 40 bytes per triangle of auxiliary memory. The result does not depend on the
-/// number of threads.
+/// about 83 bytes per triangle of auxiliary memory at the peak (48 of half-edges, 24 of the
+/// corners' union-find, 6 of edge starts, 5 of the faces' parity union-find) and some 20 per
+/// vertex, all from the store. The result does not depend on the number of threads.
 ///
 /// # Example
 /// ```
@@ -204,30 +212,35 @@ fn is_degenerate(t: &[VertexId; 3]) -> bool {
 /// assert_eq!(info.euler_characteristic, 2 - 2 * 16);
 /// ```
 pub fn analyze(mesh: &Mesh) -> MeshInfo {
-    let faces = &mesh.triangles;
+    let store = mesh.positions.store();
+    let faces = &mesh.triangles[..];
     let nv = mesh.positions.len();
-    let keep: Vec<bool> = faces.par_iter().map(|t| !is_degenerate(t)).collect();
     let mut first = Offenders {
-        degenerate_face: keep.iter().position(|k| !k).map(|i| i as u32),
+        degenerate_face: faces.iter().position(is_degenerate).map(|i| i as u32),
         ..Offenders::default()
     };
-    let degenerate_faces = keep.iter().filter(|k| !**k).count() as u64;
-    let table = EdgeTable::build(faces, |i| keep[i]);
+    let degenerate_faces = faces.par_iter().filter(|t| is_degenerate(t)).count() as u64;
+    let table = EdgeTable::build_in(store, faces, |i| !is_degenerate(&faces[i]));
 
     let labels = components(mesh);
-    let used: Vec<bool> = labels.of_vertex.iter().map(|&c| c != u32::MAX).collect();
     let ncomp = labels.count;
-    let mut comps = count_elements(faces, &keep, &labels, &used);
-    let mut scan = EdgeScan::run(faces, &table, &labels, &mut comps, &mut first);
+    let mut comps = count_elements(faces, &labels);
+    let mut scan = EdgeScan::run(store, faces, &table, &labels, &mut comps, &mut first);
+    // The half-edges are done with: their room is the next steps' (a spill file's pages
+    // are the page cache's to drop, but heap arrays are returned only when freed).
+    let edges = table.len() as u64;
+    drop(table);
     let non_manifold_vertices = mark_pinched_vertices(
+        store,
         faces,
-        &keep,
         &mut scan.corners,
         &labels,
         &mut comps,
         &mut first,
     );
+    drop(scan.corners);
     let boundary_loops = count_boundary_loops(
+        store,
         &scan.on_boundary,
         &mut scan.boundary_sets,
         &labels,
@@ -239,15 +252,15 @@ pub fn analyze(mesh: &Mesh) -> MeshInfo {
         &scan.comp_non_orientable,
     );
 
-    let duplicate_faces = count_duplicates(faces, &keep);
+    let duplicate_faces = count_duplicates(store, faces);
     let bounding_box = bounding_box(&mesh.positions);
     let orientable =
         (scan.non_manifold_edges == 0).then(|| scan.comp_non_orientable.iter().all(|b| !b));
     let manifold = scan.non_manifold_edges == 0 && non_manifold_vertices == 0;
     MeshInfo {
         vertices: nv as u64,
-        isolated_vertices: used.iter().filter(|u| !**u).count() as u64,
-        edges: table.len() as u64,
+        isolated_vertices: labels.of_vertex.iter().filter(|&&c| c == u32::MAX).count() as u64,
+        edges,
         faces: faces.len() as u64,
         polygons: mesh.polygons,
         components: ncomp as u64,
@@ -274,12 +287,7 @@ pub fn analyze(mesh: &Mesh) -> MeshInfo {
 /// One report per component with its vertices and (non-degenerate) faces counted, everything
 /// else at its value for a clean surface; the later steps count edges and take away what
 /// they find wrong.
-fn count_elements(
-    faces: &[[VertexId; 3]],
-    keep: &[bool],
-    labels: &Components,
-    used: &[bool],
-) -> Vec<ComponentInfo> {
+fn count_elements(faces: &[[VertexId; 3]], labels: &Components) -> Vec<ComponentInfo> {
     let comp_of_vertex = |v: VertexId| labels.of_vertex[v as usize] as usize;
     let mut comps: Vec<ComponentInfo> = (0..labels.count as u64)
         .map(|c| ComponentInfo {
@@ -294,11 +302,10 @@ fn count_elements(
             genus: None,
         })
         .collect();
-    for (v, _) in used.iter().enumerate().filter(|(_, u)| **u) {
-        let c = comp_of_vertex(v as VertexId);
-        comps[c].vertices += 1;
+    for &c in labels.of_vertex.iter().filter(|&&c| c != u32::MAX) {
+        comps[c as usize].vertices += 1;
     }
-    for (t, _) in faces.iter().zip(keep).filter(|(_, k)| **k) {
+    for t in faces.iter().filter(|t| !is_degenerate(t)) {
         let c = comp_of_vertex(t[0]);
         comps[c].faces += 1;
     }
@@ -310,7 +317,8 @@ fn count_elements(
 /// fans, boundary vertices joined into loops).
 struct EdgeScan {
     boundary_sets: UnionFind,
-    on_boundary: Vec<bool>,
+    /// 1 for the vertices on a boundary edge.
+    on_boundary: Array<u8>,
     corners: UnionFind,
     boundary_edges: u64,
     non_manifold_edges: u64,
@@ -323,6 +331,7 @@ impl EdgeScan {
     /// Counts each component's edges into `comps` and the first offender of each kind into
     /// `first`.
     fn run(
+        store: &Store,
         faces: &[[VertexId; 3]],
         table: &EdgeTable,
         labels: &Components,
@@ -332,10 +341,10 @@ impl EdgeScan {
         let nv = labels.of_vertex.len();
         let ncomp = labels.count;
         let comp_of_vertex = |v: VertexId| labels.of_vertex[v as usize] as usize;
-        let mut boundary_sets = UnionFind::new(nv);
-        let mut on_boundary = vec![false; nv];
-        let mut corners = UnionFind::new(faces.len() * 3);
-        let mut flips = ParityUnionFind::new(faces.len());
+        let mut boundary_sets = UnionFind::new_in(store, nv);
+        let mut on_boundary: Array<u8> = store.zeroed(nv);
+        let mut corners = UnionFind::new_in(store, faces.len() * 3);
+        let mut flips = ParityUnionFind::new_in(store, faces.len());
         let (mut boundary_edges, mut non_manifold_edges, mut inconsistent_edges) =
             (0u64, 0u64, 0u64);
         let mut comp_non_orientable = vec![false; ncomp as usize];
@@ -361,15 +370,15 @@ impl EdgeScan {
                 1 => {
                     boundary_edges += 1;
                     boundary_sets.union(lo, hi);
-                    on_boundary[lo as usize] = true;
-                    on_boundary[hi as usize] = true;
+                    on_boundary[lo as usize] = 1;
+                    on_boundary[hi as usize] = 1;
                     first.boundary_edge.get_or_insert((lo, hi));
                 }
                 2 => {
                     let (a, b) = (sides[0], sides[1]);
                     // Consistent faces traverse a shared edge in opposite directions; faces
                     // that do not must be flipped relative to each other.
-                    let same = a.forward == b.forward;
+                    let same = a.forward() == b.forward();
                     if same {
                         inconsistent_edges += 1;
                         first
@@ -407,18 +416,18 @@ impl EdgeScan {
 /// (an edge scan cannot see them: every edge of a bowtie is fine); marks their components
 /// non-manifold and returns how many there are.
 fn mark_pinched_vertices(
+    store: &Store,
     faces: &[[VertexId; 3]],
-    keep: &[bool],
     corners: &mut UnionFind,
     labels: &Components,
     comps: &mut [ComponentInfo],
     first: &mut Offenders,
 ) -> u64 {
     let nv = labels.of_vertex.len();
-    let mut fan_of = vec![u32::MAX; nv];
-    let mut pinched = vec![false; nv];
+    let mut fan_of: Array<u32> = store.filled(nv, u32::MAX);
+    let mut pinched: Array<u8> = store.zeroed(nv);
     for (f, t) in faces.iter().enumerate() {
-        if !keep[f] {
+        if is_degenerate(t) {
             continue;
         }
         for (k, &v) in t.iter().enumerate() {
@@ -427,12 +436,12 @@ fn mark_pinched_vertices(
             if *slot == u32::MAX {
                 *slot = r;
             } else if *slot != r {
-                pinched[v as usize] = true;
+                pinched[v as usize] = 1;
             }
         }
     }
     let mut non_manifold_vertices = 0u64;
-    for (v, _) in pinched.iter().enumerate().filter(|(_, p)| **p) {
+    for (v, _) in pinched.iter().enumerate().filter(|(_, p)| **p != 0) {
         non_manifold_vertices += 1;
         first.non_manifold_vertex.get_or_insert(v as VertexId);
         let c = labels.of_vertex[v] as usize;
@@ -444,17 +453,18 @@ fn mark_pinched_vertices(
 /// Counts the boundary loops, the connected pieces of the boundary graph, in all and per
 /// component: the genus of a surface with boundary needs them.
 fn count_boundary_loops(
-    on_boundary: &[bool],
+    store: &Store,
+    on_boundary: &[u8],
     boundary_sets: &mut UnionFind,
     labels: &Components,
     comps: &mut [ComponentInfo],
 ) -> u64 {
-    let mut seen_root = vec![false; on_boundary.len()];
+    let mut seen_root: Array<u8> = store.zeroed(on_boundary.len());
     let mut boundary_loops = 0u64;
-    for (v, _) in on_boundary.iter().enumerate().filter(|(_, b)| **b) {
+    for (v, _) in on_boundary.iter().enumerate().filter(|(_, b)| **b != 0) {
         let r = boundary_sets.find(v as VertexId) as usize;
-        if !seen_root[r] {
-            seen_root[r] = true;
+        if seen_root[r] == 0 {
+            seen_root[r] = 1;
             boundary_loops += 1;
             let c = labels.of_vertex[v] as usize;
             comps[c].boundary_loops += 1;
@@ -493,20 +503,30 @@ fn settle_components(
     (genus_total, chi_total)
 }
 
-/// Faces whose vertex set repeats an earlier face's.
-fn count_duplicates(faces: &[[VertexId; 3]], keep: &[bool]) -> u64 {
-    let mut sorted: Vec<[VertexId; 3]> = faces
-        .par_iter()
-        .zip(keep)
-        .filter(|(_, k)| **k)
-        .map(|(t, _)| {
-            let mut s = *t;
+/// Faces whose vertex set repeats an earlier face's: each face's sorted corners (12 bytes
+/// a face, from `store`), sorted, and equal neighbours counted.
+fn count_duplicates(store: &Store, faces: &[[VertexId; 3]]) -> u64 {
+    let mut sorted: Array<[VertexId; 3]> = store.zeroed(faces.len());
+    sorted
+        .par_iter_mut()
+        .zip(faces.par_iter())
+        .for_each(|(s, t)| {
+            *s = *t;
             s.sort_unstable();
-            s
-        })
-        .collect();
+        });
     sorted.par_sort_unstable();
-    sorted.windows(2).filter(|w| w[0] == w[1]).count() as u64
+    // Degenerate faces are left out: they repeat a corner, so in sorted order they are the
+    // records with two equal neighbouring entries.
+    let kept = |s: &[VertexId; 3]| s[0] != s[1] && s[1] != s[2];
+    let mut duplicates = 0u64;
+    let mut last: Option<[VertexId; 3]> = None;
+    for s in sorted.iter().filter(|s| kept(s)) {
+        if last == Some(*s) {
+            duplicates += 1;
+        }
+        last = Some(*s);
+    }
+    duplicates
 }
 
 fn bounding_box(positions: &[[f64; 3]]) -> Option<[[f64; 3]; 2]> {

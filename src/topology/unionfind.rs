@@ -54,16 +54,21 @@ impl UnionFind {
 /// representative: used to orient faces consistently (parity 1 = flip the face).
 #[derive(Debug, Clone)]
 pub struct ParityUnionFind {
-    parent: Vec<u32>,
-    parity: Vec<u8>,
+    parent: Array<u32>,
+    parity: Array<u8>,
 }
 
 impl ParityUnionFind {
     /// `n` singleton sets, each of parity 0.
     pub fn new(n: usize) -> Self {
+        ParityUnionFind::new_in(&Store::in_memory(), n)
+    }
+
+    /// `n` singleton sets of parity 0, the arrays from `store` (5 bytes per element).
+    pub fn new_in(store: &Store, n: usize) -> Self {
         ParityUnionFind {
-            parent: (0..n as u32).collect(),
-            parity: vec![0; n],
+            parent: store.from_fn(n, |i| i as u32),
+            parity: store.zeroed(n),
         }
     }
 

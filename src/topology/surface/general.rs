@@ -158,7 +158,7 @@ fn orient(
         let (lo, hi) = (sides[0].lo(), sides[0].hi());
         match sides.len() {
             2 => {
-                let same = sides[0].forward == sides[1].forward;
+                let same = sides[0].forward() == sides[1].forward();
                 if !flips.union(sides[0].face, sides[1].face, same as u8) {
                     return Err(bad(
                         format!("edge ({}, {})", name(lo), name(hi)),
