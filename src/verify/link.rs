@@ -14,10 +14,19 @@
 //! uniform 2D grid once per direction; each segment of a loop then meets only the target
 //! segments near it, so the cost follows the loop's length and the local density of
 //! targets, not the product of curve lengths.
+//!
+//! The targets and every table of their projection (points, distinct segments, the grid's
+//! cells and entries) grow with the basis, some 50 bytes a target point per direction: they
+//! are arrays of the checker's store, so that they spill beyond its budget.
 
 use std::ops::Deref;
 use std::sync::OnceLock;
 
+use bytemuck::{Pod, Zeroable};
+
+use crate::storage::{Array, Store};
+
+use super::flat::Flat;
 use super::geom::{cross, dot, sub, unit, V3};
 
 /// Fixed generic projection directions (not normalized): no axis, diagonal or simple
@@ -30,8 +39,10 @@ const DIRECTIONS: [V3; 4] = [
     [0.839_286_755_2, 0.455_089_860_6, -0.297_537_658_3],
 ];
 
-/// A point in projection: snapped plane coordinates and the height along `d`.
-#[derive(Debug, Clone, Copy)]
+/// A point in projection: snapped plane coordinates and the height along `d` (a record of
+/// 24 bytes without padding, for the store).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
 struct Pt {
     x: i64,
     y: i64,
@@ -139,28 +150,28 @@ fn crossing(p0: Pt, p1: Pt, q0: Pt, q1: Pt, ztol: f64) -> Crossing {
 /// shared path tests each segment once, not once per cycle.
 struct Projected {
     frame: Frame,
-    pts: Vec<Pt>,
+    pts: Array<Pt>,
     /// The end point of the segment starting at each point.
-    next: Vec<u32>,
+    next: Array<u32>,
     /// Distinct segments, by their first point.
-    seg: Vec<u32>,
+    seg: Array<u32>,
     /// `members[member_start[u]..member_start[u + 1]]`: the curves along segment `u`.
-    member_start: Vec<u32>,
-    members: Vec<u32>,
+    member_start: Array<u32>,
+    members: Array<u32>,
     lo: [i64; 2],
     inv_cell: [f64; 2],
     dims: [usize; 2],
-    start: Vec<u32>,
-    items: Vec<u32>,
+    start: Array<u32>,
+    items: Array<u32>,
     ztol: f64,
 }
 
 impl Projected {
-    fn new(curves: &[Vec<V3>], frame: Frame, ztol: f64) -> Projected {
-        let total: usize = curves.iter().map(Vec::len).sum();
-        let mut pts = Vec::with_capacity(total);
-        let mut next = Vec::with_capacity(total);
-        let mut curve = Vec::with_capacity(total);
+    fn new(store: &Store, curves: &Flat<V3>, frame: Frame, ztol: f64) -> Projected {
+        let total = curves.total();
+        let mut pts: Array<Pt> = store.with_capacity(total);
+        let mut next: Array<u32> = store.with_capacity(total);
+        let mut curve: Array<u32> = store.with_capacity(total);
         for (k, c) in curves.iter().enumerate() {
             let base = pts.len() as u32;
             for (i, &p) in c.iter().enumerate() {
@@ -173,9 +184,11 @@ impl Projected {
             let (a, b) = (pts[i], pts[next[i] as usize]);
             (a.x, a.y, a.z.to_bits(), b.x, b.y, b.z.to_bits(), curve[i])
         };
-        let mut order: Vec<u32> = (0..total as u32).collect();
+        let mut order: Array<u32> = store.from_fn(total, |i| i as u32);
         order.sort_unstable_by_key(|&i| key(i as usize));
-        let (mut seg, mut member_start, mut members) = (Vec::new(), Vec::new(), Vec::new());
+        let mut seg: Array<u32> = store.with_capacity(0);
+        let mut member_start: Array<u32> = store.with_capacity(0);
+        let mut members: Array<u32> = store.with_capacity(total);
         for (j, &i) in order.iter().enumerate() {
             let same = j > 0 && {
                 let (a, b) = (key(i as usize), key(order[j - 1] as usize));
@@ -212,12 +225,12 @@ impl Projected {
             lo,
             inv_cell,
             dims,
-            start: Vec::new(),
-            items: Vec::new(),
+            start: store.with_capacity(0),
+            items: store.with_capacity(0),
             ztol,
         };
         let ncell = dims[0] * dims[1];
-        let mut count = vec![0u32; ncell + 1];
+        let mut count: Array<u32> = store.zeroed(ncell + 1);
         for &i in &g.seg {
             let (a, b) = (g.pts[i as usize], g.pts[g.next[i as usize] as usize]);
             g.for_cells(a, b, |c| count[c + 1] += 1);
@@ -225,8 +238,9 @@ impl Projected {
         for c in 0..ncell {
             count[c + 1] += count[c];
         }
-        let mut fill = count[..ncell].to_vec();
-        let mut items = vec![0u32; count[ncell] as usize];
+        let mut fill: Array<u32> = store.with_capacity(ncell);
+        fill.extend_from_slice(&count[..ncell]);
+        let mut items: Array<u32> = store.zeroed(count[ncell] as usize);
         for (u, &i) in g.seg.iter().enumerate() {
             let (a, b) = (g.pts[i as usize], g.pts[g.next[i as usize] as usize]);
             g.for_cells(a, b, |c| {
@@ -234,6 +248,7 @@ impl Projected {
                 fill[c] += 1;
             });
         }
+        drop(fill);
         g.start = count;
         g.items = items;
         g
@@ -331,7 +346,7 @@ impl Projected {
 /// Target curves (closed polylines) against which loops are linked, projected lazily
 /// along as many directions as degenerate cases need.
 pub(super) struct Targets {
-    curves: Vec<Vec<V3>>,
+    curves: Flat<V3>,
     center: V3,
     radius: f64,
     ztol: f64,
@@ -340,8 +355,9 @@ pub(super) struct Targets {
 
 impl Targets {
     /// Every point of the targets and of the loops that will be linked with them must lie
-    /// within `radius` of `center`.
-    pub fn new(curves: Vec<Vec<V3>>, center: V3, radius: f64) -> Targets {
+    /// within `radius` of `center`. The projections' tables come from the store of
+    /// `curves`.
+    pub fn new(curves: Flat<V3>, center: V3, radius: f64) -> Targets {
         Targets {
             curves,
             center,
@@ -351,9 +367,9 @@ impl Targets {
         }
     }
 
-    /// The target curves.
-    pub fn curves(&self) -> &[Vec<V3>] {
-        &self.curves
+    /// Target curve `k`.
+    pub fn curve(&self, k: usize) -> &[V3] {
+        self.curves.get(k)
     }
 
     /// The signed linking number of the 1-cycle `loop_curves` with each target, or `None`
@@ -362,6 +378,7 @@ impl Targets {
         for (i, dir) in DIRECTIONS.iter().enumerate() {
             let p = self.projected[i].get_or_init(|| {
                 Projected::new(
+                    self.curves.store(),
                     &self.curves,
                     Frame::new(*dir, self.center, self.radius),
                     self.ztol,
@@ -375,6 +392,16 @@ impl Targets {
     }
 }
 
+/// The curves `cs` as one [`Flat`] of an in-memory store (for tests).
+#[cfg(test)]
+fn flat(cs: &[Vec<V3>]) -> Flat<V3> {
+    let mut f = Flat::new(&Store::in_memory());
+    for c in cs {
+        f.push(c);
+    }
+    f
+}
+
 /// The signed linking number of two closed polylines (a small convenience for tests).
 #[cfg(test)]
 fn linking_number(a: &[V3], b: &[V3]) -> Option<i64> {
@@ -383,7 +410,7 @@ fn linking_number(a: &[V3], b: &[V3]) -> Option<i64> {
         .chain(b)
         .map(|&p| super::geom::norm(p))
         .fold(0.0, f64::max);
-    Targets::new(vec![b.to_vec()], [0.0; 3], 1.01 * r)
+    Targets::new(flat(&[b.to_vec()]), [0.0; 3], 1.01 * r)
         .linking(&[a.to_vec()])
         .map(|v| v[0])
 }
@@ -485,7 +512,7 @@ mod tests {
                 circle(scale(radial, 2.0), radial, [0.0, 0.0, 1.0], 0.5, 24)
             })
             .collect();
-        let t = Targets::new(targets, [0.0; 3], 4.0);
+        let t = Targets::new(flat(&targets), [0.0; 3], 4.0);
         let lk = t.linking(std::slice::from_ref(&core)).unwrap();
         assert!(lk.iter().all(|&x| x.abs() == 1), "{lk:?}");
         // Two copies of the core as one 1-cycle: every number doubles.

@@ -51,11 +51,18 @@
 //! number of basis push-off segments near a loop segment in projection (a 2D grid). Memory:
 //! the annotation (O(g F) bits) and the push-offs (O(B + L) points).
 //!
-//! The tables of the mesh's size (each surface's positions, triangles, normals and inradii,
-//! its annotation, the triangle grid and the intersection table of the basis) are
-//! [`Array`]s of the store given to [`verify_in`], as the arrays of `hantun loops` are: on
-//! the heap within its budget, in its spill files beyond.
+//! The tables of the mesh's size (the analysis of [`crate::topology::analyze`], which takes
+//! the mesh's store, each surface's positions, triangles, normals and inradii, its
+//! annotation, the triangle grid and the intersection table of the basis) and those of the
+//! basis's and the loops' size (the fundamental cycles, their push-offs and the projections
+//! of these for linking, the loops' push-offs, each family end to end in one array: the
+//! `flat` submodule) are [`Array`]s of the store given to [`verify_in`], as the arrays of
+//! `hantun loops` are: on the heap within its budget, in its spill files beyond. What is
+//! left on the heap is of the size of the genus (classes, bit matrices, the start of each
+//! cycle) and of a chunk of walks of 64K vertices in all at a time (a walk's push-off while it is made, the edges
+//! the walk beside a basis cycle crosses), besides the loops file itself.
 
+mod flat;
 mod geom;
 mod link;
 mod pushoff;
@@ -72,6 +79,7 @@ use crate::topology;
 
 use crate::schema::{Family, LoopSpec, ParsedLoops};
 
+use flat::Flat;
 use geom::{norm, sub, TriangleGrid, V3};
 use pushoff::{push_off, Side};
 use surface::{Stop, Surface};
@@ -595,7 +603,8 @@ fn surfaces(
 /// their intersection cochain, and their push-offs to both sides.
 struct Basis<'s> {
     surf: &'s Surface,
-    cycles: Vec<Vec<u32>>,
+    /// The fundamental cycles `b_k`, end to end in one store array.
+    cycles: Flat<u32>,
     words: usize,
     /// Row of `table` for each edge crossed by the walk beside some basis cycle: bit `k`
     /// counts (mod 2) the crossings of that edge by the walk beside `b_k`, so `l . b_k` is
@@ -613,33 +622,41 @@ struct Linker {
 
 impl<'s> Basis<'s> {
     fn new(surf: &'s Surface) -> Result<Basis<'s>> {
-        let cycles = surf.ann.basis_cycles();
+        let store = surf.positions.store();
+        let mut cycles = Flat::new(store);
+        for b in surf.ann.basis_cycles() {
+            cycles.push(&b);
+        }
         let n = cycles.len();
         let words = surf.ann.words();
-        let crossed: Vec<Vec<u32>> = cycles
-            .par_iter()
-            .map(|b| {
-                surf.beside(b)
-                    .iter()
-                    .filter_map(|&(s, _)| match s {
-                        Stop::Crossing { edge, .. } => Some(edge),
-                        Stop::Corner { .. } => None,
-                    })
-                    .collect()
-            })
-            .collect();
-        let store = surf.positions.store();
         let mut slot: Array<u32> = store.filled(surf.ann.edge_count(), u32::MAX);
         let mut table: Array<u64> = store.with_capacity(0);
-        for (k, edges) in crossed.iter().enumerate() {
-            for &e in edges {
-                if slot[e as usize] == u32::MAX {
-                    slot[e as usize] = (table.len() / words) as u32;
-                    for _ in 0..words {
-                        table.push(0);
+        // The edges crossed by the walks beside the cycles, a chunk of cycles at a time (in
+        // parallel within it): all at once they would be a heap table of the basis's size.
+        for chunk in chunks(cycles.iter().map(<[u32]>::len)) {
+            let crossed: Vec<Vec<u32>> = chunk
+                .clone()
+                .into_par_iter()
+                .map(|k| {
+                    surf.beside(cycles.get(k))
+                        .iter()
+                        .filter_map(|&(s, _)| match s {
+                            Stop::Crossing { edge, .. } => Some(edge),
+                            Stop::Corner { .. } => None,
+                        })
+                        .collect()
+                })
+                .collect();
+            for (k, edges) in chunk.zip(&crossed) {
+                for &e in edges {
+                    if slot[e as usize] == u32::MAX {
+                        slot[e as usize] = (table.len() / words) as u32;
+                        for _ in 0..words {
+                            table.push(0);
+                        }
                     }
+                    table[slot[e as usize] as usize * words + k / 64] ^= 1 << (k % 64);
                 }
-                table[slot[e as usize] as usize * words + k / 64] ^= 1 << (k % 64);
             }
         }
         let basis = Basis {
@@ -655,7 +672,7 @@ impl<'s> Basis<'s> {
         let omega: Vec<Vec<u64>> = basis
             .cycles
             .iter()
-            .map(|b| basis.intersections(std::slice::from_ref(b)))
+            .map(|b| basis.intersections(&[b]))
             .collect();
         for j in 0..n {
             if bit(&omega[j], j) || (0..n).any(|k| bit(&omega[j], k) != bit(&omega[k], j)) {
@@ -673,7 +690,7 @@ impl<'s> Basis<'s> {
     }
 
     /// `l . b_k` for every `k`, for the 1-cycle `walks` (local ids, checked walks).
-    fn intersections(&self, walks: &[Vec<u32>]) -> Vec<u64> {
+    fn intersections<W: std::ops::Deref<Target = [u32]>>(&self, walks: &[W]) -> Vec<u64> {
         let mut x = vec![0u64; self.words];
         for w in walks {
             for i in 0..w.len() {
@@ -699,10 +716,27 @@ impl<'s> Basis<'s> {
             .collect()
     }
 
+    /// The push-offs of the basis cycles to `side`, into one store array: made a chunk of
+    /// cycles at a time (in parallel within it), so that only a chunk's curves are on the
+    /// heap at once.
+    fn push_basis(&self, side: Side) -> Result<Flat<V3>> {
+        let mut out = Flat::new(self.surf.positions.store());
+        for chunk in chunks(self.cycles.iter().map(<[u32]>::len)) {
+            let curves: Vec<Vec<V3>> = chunk
+                .into_par_iter()
+                .map(|k| push_off(self.surf, &self.grid, self.cycles.get(k), side))
+                .collect::<Result<_>>()?;
+            for c in &curves {
+                out.push(c);
+            }
+        }
+        Ok(out)
+    }
+
     /// Pushes the basis to both sides.
     fn linker(&self) -> Result<Linker> {
-        let out = self.push(&self.cycles, Side::Out)?;
-        let inn = self.push(&self.cycles, Side::In)?;
+        let out = self.push_basis(Side::Out)?;
+        let inn = self.push_basis(Side::In)?;
         // Every push-off lies within half an inradius of the surface, so within the
         // bounding box's diagonal of its centre.
         let (center, radius) = (self.surf.bbox.center(), self.surf.bbox.diagonal());
@@ -714,11 +748,11 @@ impl<'s> Basis<'s> {
 
     /// The bit vectors `Lk(l, b_k+) mod 2` and `Lk(l, b_k-) mod 2` of the 1-cycle `walks`
     /// from its push-offs `l_out` and `l_in`, each pair checked against `l . b_k`.
-    fn links<C: std::ops::Deref<Target = [V3]>>(
+    fn links<C: std::ops::Deref<Target = [V3]>, W: std::ops::Deref<Target = [u32]>>(
         &self,
         linker: &Linker,
         name: &str,
-        walks: &[Vec<u32>],
+        walks: &[W],
         l_out: &[C],
         l_in: &[C],
     ) -> Result<(Vec<u64>, Vec<u64>)> {
@@ -749,41 +783,104 @@ impl<'s> Basis<'s> {
     }
 }
 
+/// The walk vertices (of basis cycles, of loops) handled at once where each walk gives a
+/// heap table of its length (its push-off, some 3 points of 24 bytes a vertex and side, or
+/// the edges that the walk beside it crosses): a few megabytes on the heap, and enough walks
+/// to keep every thread busy.
+const CHUNK_VERTICES: usize = 1 << 16;
+
+/// `0..lens.len()` cut into consecutive ranges of at most [`CHUNK_VERTICES`] vertices in
+/// all (or of one walk, when it alone is longer).
+fn chunks(lens: impl IntoIterator<Item = usize>) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let (mut start, mut sum, mut i) = (0, 0, 0);
+    for len in lens {
+        if i > start && sum + len > CHUNK_VERTICES {
+            out.push(start..i);
+            (start, sum) = (i, 0);
+        }
+        sum += len;
+        i += 1;
+    }
+    if i > start {
+        out.push(start..i);
+    }
+    out
+}
+
 fn bit(x: &[u64], k: usize) -> bool {
     x[k / 64] >> (k % 64) & 1 == 1
 }
 
-/// A loop's push-offs out and in, one closed polyline per walk: arrays of the store, since
-/// together they hold some six points per walk vertex, the check's largest table for long
-/// loops (a loop's own push-off is made on the heap and moved to the store at once).
-type Pushes = (Vec<Array<V3>>, Vec<Array<V3>>);
+/// Every loop's push-offs out and in, one closed polyline per walk, end to end in two store
+/// arrays (together some six points per walk vertex, the check's largest table for long
+/// loops); loop `i`'s walks are the polylines `first[i]..first[i + 1]` of each.
+struct Pushes {
+    out: Flat<V3>,
+    inn: Flat<V3>,
+    first: Vec<usize>,
+}
+
+impl Pushes {
+    /// The push-offs of `loops`, a chunk of loops at a time (in parallel within it), so that
+    /// only a chunk's curves are on the heap at once.
+    fn new(basis: &Basis, loops: &[(&Walked, String)]) -> Result<Pushes> {
+        let store = basis.surf.positions.store();
+        let mut p = Pushes {
+            out: Flat::new(store),
+            inn: Flat::new(store),
+            first: vec![0],
+        };
+        let lens = loops
+            .iter()
+            .map(|(l, _)| l.local.iter().map(Vec::len).sum());
+        for chunk in chunks(lens) {
+            // Each loop's push-offs out and in, one polyline per walk.
+            type Made = (Vec<Vec<V3>>, Vec<Vec<V3>>);
+            let made: Vec<Made> = loops[chunk]
+                .par_iter()
+                .map(|(l, name)| {
+                    let named = |e: Error| match e {
+                        Error::Unverifiable(why) => Error::Unverifiable(format!("{name}: {why}")),
+                        other => other,
+                    };
+                    Ok((
+                        basis.push(&l.local, Side::Out).map_err(named)?,
+                        basis.push(&l.local, Side::In).map_err(named)?,
+                    ))
+                })
+                .collect::<Result<_>>()?;
+            for (out, inn) in &made {
+                for c in out {
+                    p.out.push(c);
+                }
+                for c in inn {
+                    p.inn.push(c);
+                }
+                p.first.push(p.out.len());
+            }
+        }
+        Ok(p)
+    }
+
+    /// Loop `i`'s push-offs out and in.
+    fn of(&self, i: usize) -> (Vec<&[V3]>, Vec<&[V3]>) {
+        let walks = self.first[i]..self.first[i + 1];
+        (self.out.slices(walks.clone()), self.inn.slices(walks))
+    }
+}
 
 /// Classifies the loops of one surface of positive genus.
 fn classify(surf: &Surface, loops: &[(&Walked, String)]) -> Result<Vec<LoopClass>> {
     let basis = Basis::new(surf)?;
-    let store = surf.positions.store();
-    let stored = |curves: Vec<Vec<V3>>| -> Vec<Array<V3>> {
-        curves.into_iter().map(|c| store.from_vec(c)).collect()
-    };
-    let pushes: Vec<Pushes> = loops
-        .par_iter()
-        .map(|(l, name)| {
-            let named = |e: Error| match e {
-                Error::Unverifiable(why) => Error::Unverifiable(format!("{name}: {why}")),
-                other => other,
-            };
-            Ok((
-                stored(basis.push(&l.local, Side::Out).map_err(named)?),
-                stored(basis.push(&l.local, Side::In).map_err(named)?),
-            ))
-        })
-        .collect::<Result<_>>()?;
+    let pushes = Pushes::new(&basis, loops)?;
     let linker = basis.linker()?;
     loops
         .par_iter()
-        .zip(&pushes)
-        .map(|((l, name), (l_out, l_in))| {
-            let (plus, minus) = basis.links(&linker, name, &l.local, l_out, l_in)?;
+        .enumerate()
+        .map(|(i, (l, name))| {
+            let (l_out, l_in) = pushes.of(i);
+            let (plus, minus) = basis.links(&linker, name, &l.local, &l_out, &l_in)?;
             // Alexander duality: a handle links nothing pushed out, a tunnel nothing
             // pushed in.
             Ok(match (is_zero(&l.class), is_zero(&plus), is_zero(&minus)) {
@@ -848,9 +945,9 @@ pub fn reference_loops(mesh: &Mesh, path: &std::path::Path) -> Result<ParsedLoop
                 basis.links(
                     &linker,
                     &name,
-                    std::slice::from_ref(&basis.cycles[j]),
-                    std::slice::from_ref(&linker.out.curves()[j]),
-                    std::slice::from_ref(&linker.inn.curves()[j]),
+                    &[basis.cycles.get(j)],
+                    &[linker.out.curve(j)],
+                    &[linker.inn.curve(j)],
                 )
             })
             .collect::<Result<_>>()?;
@@ -872,7 +969,7 @@ pub fn reference_loops(mesh: &Mesh, path: &std::path::Path) -> Result<ParsedLoop
                 let cycles = (0..n)
                     .filter(|&j| bit(&x, j))
                     .map(|j| {
-                        surf.avoid_seals(&basis.cycles[j])
+                        surf.avoid_seals(basis.cycles.get(j))
                             .iter()
                             .map(|&v| surf.global[v as usize])
                             .collect()

@@ -250,7 +250,7 @@ fn seal(store: &Store, positions: &mut Array<V3>, tris: &mut Array<[u32; 3]>) ->
             (0..3).map(move |k| [t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3])])
         }));
     keys.sort_unstable();
-    let mut boundary = Vec::new();
+    let mut boundary: Array<[u32; 2]> = store.with_capacity(0);
     let mut i = 0;
     while i < keys.len() {
         let mut j = i + 1;
@@ -258,28 +258,29 @@ fn seal(store: &Store, positions: &mut Array<V3>, tris: &mut Array<[u32; 3]>) ->
             j += 1;
         }
         if j - i == 1 {
-            boundary.push((keys[i][0], keys[i][1]));
+            boundary.push(keys[i]);
         }
         i = j;
     }
     if boundary.is_empty() {
         return 0;
     }
+    drop(keys);
     let n = positions.len();
-    let mut sets = UnionFind::new(n);
-    for &(a, b) in &boundary {
+    let mut sets = UnionFind::new_in(store, n);
+    for &[a, b] in boundary.iter() {
         sets.union(a, b);
     }
     // One new vertex per boundary loop, numbered in order of the loop's smallest vertex.
-    let mut hole_of_root = vec![NONE; n];
+    let mut hole_of_root: Array<u32> = store.filled(n, NONE);
     let mut sums: Vec<(V3, f64)> = Vec::new();
-    let mut on_boundary = vec![false; n];
-    for &(a, b) in &boundary {
-        on_boundary[a as usize] = true;
-        on_boundary[b as usize] = true;
+    let mut on_boundary: Array<u8> = store.zeroed(n);
+    for &[a, b] in boundary.iter() {
+        on_boundary[a as usize] = 1;
+        on_boundary[b as usize] = 1;
     }
     for v in 0..n {
-        if !on_boundary[v] {
+        if on_boundary[v] == 0 {
             continue;
         }
         let r = sets.find(v as u32) as usize;
@@ -294,7 +295,7 @@ fn seal(store: &Store, positions: &mut Array<V3>, tris: &mut Array<[u32; 3]>) ->
     for (sum, count) in &sums {
         positions.push(scale(*sum, 1.0 / count));
     }
-    for &(a, b) in &boundary {
+    for &[a, b] in boundary.iter() {
         let hole = hole_of_root[sets.find(a) as usize];
         tris.push([a, b, n as u32 + hole]);
     }

@@ -1,6 +1,7 @@
 //! Modules of the integration test binary.
 
 mod bounded;
+mod bounded_check;
 mod cli;
 mod corpus;
 mod faults;
