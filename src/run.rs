@@ -220,6 +220,7 @@ pub fn read(
     observer: &dyn Observer,
 ) -> Result<Prepared> {
     observer.begin(Phase::Read, 0);
+    require_budget_by_header(path, options)?;
     let (mesh, report) = input::read_compact(path, options.format, store)?;
     store.check()?;
     input::require_faces(
@@ -234,6 +235,22 @@ pub fn read(
         budget::require_minimum(b, v, f)?;
     }
     prepare(mesh, report.notes, path, options)
+}
+
+/// Refuses [`Options::memory_budget`] when it is below the minimum that the counts in the
+/// header of the mesh in `path` call for ([`input::header_counts`]), before the file is read:
+/// a read of a huge mesh takes a while. The exact counts are checked again after the read.
+///
+/// # Errors
+/// [`Error::Options`] naming the budget and the minimum.
+pub fn require_budget_by_header(path: &Path, options: &Options) -> Result<()> {
+    if let (Some(b), Some((v, f))) = (
+        options.memory_budget,
+        input::header_counts(path, options.format),
+    ) {
+        budget::require_minimum(b, v, f)?;
+    }
+    Ok(())
 }
 
 /// Welds `mesh` (under [`Options::weld`]) and checks it for self-intersections, before

@@ -55,6 +55,7 @@ pub fn run(mesh: &Path, loops: &Path, o: &VerifyOptions) -> Result<bool, Failure
     let store = options.store()?;
     super::exit_on_interrupt();
     let file = ParsedLoops::read(loops)?;
+    run::require_budget_by_header(mesh, &options)?;
     let (mut m, _) = input::read(mesh, options.format, &store)?;
     store.check()?;
     input::require_faces(mesh, m.vertex_count(), m.triangles.len(), m.polygons)?;

@@ -196,6 +196,43 @@ fn read_as(
     read_bytes_report(&bytes, path, format, store, narrow)
 }
 
+/// The vertex and face counts that the header of the mesh in `path` declares, as far as its
+/// format has them (PLY and OFF both; a binary STL its triangles, with 0 vertices; OBJ and
+/// ASCII STL none), read from the first bytes only, decompressed when gzip: for a check of
+/// the memory budget before the file is read. Counts are capped by what a file of its size
+/// could hold, so a header that lies cannot ask for more. `None` for standard input, a file
+/// that cannot be opened or a header that cannot be read (the read then says why).
+pub fn header_counts(path: &Path, format: Option<Format>) -> Option<(u64, u64)> {
+    if path.as_os_str() == "-" {
+        return None;
+    }
+    let bytes = Bytes::open(path).ok()?;
+    let gz_name = path.to_string_lossy().to_ascii_lowercase().ends_with(".gz");
+    let gz = gz_name || bytes.starts_with(&[0x1f, 0x8b]);
+    // Each record takes a few bytes; gzip expands data at most about a thousandfold.
+    let cap = bytes.len() as u64 / 6 * if gz { 1032 } else { 1 };
+    let mut head = Vec::new();
+    let head: &[u8] = if gz {
+        let decoder = flate2::read::MultiGzDecoder::new(&bytes[..]);
+        decoder.take(1 << 20).read_to_end(&mut head).ok()?;
+        &head
+    } else {
+        &bytes[..]
+    };
+    let format = format
+        .or_else(|| Format::detect(head))
+        .or_else(|| Format::from_extension(path))?;
+    let (v, f) = match format {
+        Format::Ply => ply::header_counts(head)?,
+        Format::Off => off::header_counts(head, path)?,
+        Format::Stl if !gz && stl::is_binary(head) => {
+            (0, u32::from_le_bytes(head[80..84].try_into().ok()?) as u64)
+        }
+        Format::Stl | Format::Obj => return None,
+    };
+    Some((v.min(cap), f.min(cap)))
+}
+
 /// Decodes `bytes`, decompressing them first when they are gzip data (the magic bytes, or a
 /// `.gz` name); positions narrowed where exact when `narrow` says so.
 fn read_bytes_report(
@@ -386,4 +423,59 @@ pub fn read_bytes_in(
     store: &Store,
 ) -> Result<Mesh> {
     read_bytes_report(bytes, path, format, store, false).map(|(mesh, _)| mesh.into_mesh())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write as _;
+
+    fn write(dir: &Path, name: &str, bytes: &[u8]) -> std::path::PathBuf {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        path
+    }
+
+    const TETRA_OFF: &str =
+        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
+
+    #[test]
+    fn header_counts_read_ply_off_and_binary_stl_headers() {
+        let dir = tempfile::tempdir().unwrap();
+        let ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+                   property float z\nelement face 4\nproperty list uchar int vertex_indices\n\
+                   end_header\n";
+        let mut body = String::from(ply);
+        body.push_str(&"0 0 0\n".repeat(4));
+        body.push_str(&"3 0 1 2\n".repeat(4));
+        let p = write(dir.path(), "t.ply", body.as_bytes());
+        assert_eq!(header_counts(&p, None), Some((4, 4)));
+        let p = write(dir.path(), "t.off", TETRA_OFF.as_bytes());
+        assert_eq!(header_counts(&p, None), Some((4, 4)));
+        // Gzip: the header is read from the decompressed start.
+        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        gz.write_all(TETRA_OFF.as_bytes()).unwrap();
+        let p = write(dir.path(), "t.off.gz", &gz.finish().unwrap());
+        assert_eq!(header_counts(&p, None), Some((4, 4)));
+        // A binary STL: its triangle count, no vertex count.
+        let mut stl = vec![0u8; 80];
+        stl.extend_from_slice(&2u32.to_le_bytes());
+        stl.resize(84 + 2 * 50, 0);
+        let p = write(dir.path(), "t.stl", &stl);
+        assert_eq!(header_counts(&p, None), Some((0, 2)));
+    }
+
+    #[test]
+    fn header_counts_are_none_without_a_header_and_capped_by_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = write(dir.path(), "t.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+        assert_eq!(header_counts(&p, None), None);
+        assert_eq!(header_counts(Path::new("-"), None), None);
+        assert_eq!(header_counts(&dir.path().join("missing.ply"), None), None);
+        // A header that claims more than its file could hold asks for no more than that.
+        let lie = "OFF\n4000000000 4000000000 0\n";
+        let p = write(dir.path(), "lie.off", lie.as_bytes());
+        let cap = lie.len() as u64 / 6;
+        assert_eq!(header_counts(&p, None), Some((cap, cap)));
+    }
 }

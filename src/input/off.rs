@@ -41,6 +41,12 @@ pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
     Ok(mesh)
 }
 
+/// The vertex and face counts of the header at the start of `bytes`, or `None` when it is not
+/// an OFF header (for a budget check before the file is read).
+pub fn header_counts(bytes: &[u8], path: &Path) -> Option<(u64, u64)> {
+    header(&mut Lines::new(bytes, path)).ok()
+}
+
 /// Reads the header, the magic word and the counts (on its line or the next), and returns the
 /// vertex and face counts (the edge count, if any, is not needed and not read). The counts
 /// come first so that the records after them can be read, and checked, one at a time.

@@ -110,6 +110,17 @@ fn one_line_reason(raw: &str) -> String {
 /// Names under which files store the face corner list.
 const FACE_LIST_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
 
+/// The counts of the `vertex` and `face` elements in the header at the start of `bytes` (0
+/// for an element it lacks), or `None` when it is not a PLY header (for a budget check
+/// before the file is read).
+pub fn header_counts(bytes: &[u8]) -> Option<(u64, u64)> {
+    let header = Parser::<AsciiRecord>::new()
+        .read_header(&mut Reader::new(Cursor::new(bytes)))
+        .ok()?;
+    let count = |name: &str| header.elements.get(name).map_or(0, |e| e.count as u64);
+    Some((count("vertex"), count("face")))
+}
+
 /// Reads a PLY file from its bytes. `path` names the file in error messages.
 pub fn parse(bytes: &[u8], path: &Path, store: &Store) -> Result<Mesh> {
     parse_as(bytes, path, store, false).map(CompactMesh::into_mesh)

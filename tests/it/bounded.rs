@@ -171,6 +171,58 @@ fn the_cli_spills_into_the_work_dir_and_leaves_it_empty() {
 }
 
 #[test]
+fn a_budget_below_the_headers_minimum_is_refused_before_the_read() {
+    // A binary PLY whose header declares 100K vertices and 200K triangles and whose body is
+    // all 0xff bytes: every face index is out of range, so a read would fail on face 0. The
+    // budget is refused first, naming the header's counts: nothing of the body was read.
+    let dir = tempfile::tempdir().unwrap();
+    let (nv, nf) = (100_000u64, 200_000u64);
+    let mut bytes = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {nv}\nproperty float x\n\
+         property float y\nproperty float z\nelement face {nf}\n\
+         property list uchar int vertex_indices\nend_header\n"
+    )
+    .into_bytes();
+    bytes.resize(bytes.len() + (12 * nv + 13 * nf) as usize, 0xff);
+    let mesh = dir.path().join("claims.ply");
+    std::fs::write(&mesh, &bytes).unwrap();
+    let out = dir.path().join("out.json");
+    let min = hantun::storage::budget::minimum_budget(nv, nf);
+    let shown = hantun::storage::budget::show_size(min);
+    for command in ["loops", "verify"] {
+        let below = (min - 1).to_string();
+        let mut args = vec![command, mesh.to_str().unwrap()];
+        if command == "loops" {
+            args.extend(["-o", out.to_str().unwrap()]);
+        } else {
+            let empty = r#"{"format": "hantun-loops/1", "input": {"path": "claims.ply",
+                "vertices": 100000, "faces": 200000}, "direction": [0.28, 0.48, 0.83],
+                "components": [], "handles": [], "tunnels": [], "warnings": []}"#;
+            std::fs::write(&out, empty).unwrap();
+            args.push(out.to_str().unwrap());
+        }
+        args.extend(["--memory-budget", &below]);
+        let r = hantun(&args, None);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{command}: {err}");
+        assert!(
+            err.contains(&format!(
+                "is below the minimum {shown} for this mesh ({nv} vertices, {nf} faces)"
+            )),
+            "{command}: {err}"
+        );
+        // At the minimum the read goes on and finds the bad index.
+        let at = min.to_string();
+        let n = args.len();
+        args[n - 1] = &at;
+        let r = hantun(&args, None);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{command}: {err}");
+        assert!(!err.contains("below the minimum"), "{command}: {err}");
+    }
+}
+
+#[test]
 fn components_are_extracted_together_and_tagged() {
     // Two tori, the second shifted and listed first in the vertex order: each component's
     // loops must link its own core curves and carry its component number.
