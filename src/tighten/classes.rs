@@ -343,14 +343,14 @@ fn rows(s: &Surface, marks: Vec<(u32, u32)>, words: usize) -> (Array<u64>, Ranke
 }
 
 impl Classes {
-    /// The same classes on a copy of the surface whose half-edges are renumbered:
-    /// `old(h)` is the old half-edge of new half-edge `h`, for `h < half_edges`.
-    pub(crate) fn renumbered(&self, half_edges: usize, old: impl Fn(u32) -> u32) -> Classes {
+    /// The same classes on a copy of the surface whose half-edges are renumbered: `old`
+    /// yields the old half-edge of each new half-edge in order, `half_edges` of them.
+    pub(crate) fn renumbered(&self, half_edges: usize, old: impl Iterator<Item = u32>) -> Classes {
         let mut nonzero = RankedBits::new(half_edges);
         let mut rows = Vec::new();
-        for h in 0..half_edges as u32 {
-            if let Some(r) = self.row(old(h)) {
-                nonzero.set(h);
+        for (h, o) in old.enumerate().take(half_edges) {
+            if let Some(r) = self.row(o) {
+                nonzero.set(h as u32);
                 rows.push(r as u32);
             }
         }

@@ -77,11 +77,12 @@ impl Local {
             .iter()
             .flat_map(|&old| s.neighbours(old).iter().map(|&y| rank[y as usize]))
             .collect();
-        let classes = ann.renumbered(link.len(), |h| {
-            // New half-edge h leaves new vertex v: the same position in the old ring.
-            let v = starts.partition_point(|&x| x <= h) - 1;
-            s.link_start[order[v] as usize] + (h - starts[v])
+        // New vertex v's half-edges are old vertex order[v]'s, in the same order.
+        let old = order.iter().flat_map(|&o| {
+            let first = s.link_start[o as usize];
+            first..s.link_start[o as usize + 1]
         });
+        let classes = ann.renumbered(link.len(), old);
         let surface = Surface {
             global: store.from_fn(n, |i| s.global[order[i] as usize]),
             positions: crate::mesh::Positions::gather(store, n, |i| p.get(order[i] as usize)),
