@@ -399,16 +399,6 @@ fn pushed_curves(
     Ok((plus, minus))
 }
 
-/// The error of [`pushed_curves`] for cycle `c`, if any, without the curves.
-fn check_pushed(positions: Points, prep: &Prepared, c: usize, rel: f64) -> Result<()> {
-    for x in &prep.crossings[c] {
-        if surface::pushed_point(positions, prep.center, &prep.rotation, x, rel).is_none() {
-            return Err(no_outward(c, x));
-        }
-    }
-    Ok(())
-}
-
 fn no_outward(c: usize, x: &Crossing) -> Error {
     Error::Internal(format!(
         "linking: cycle {c}: no outward direction at edge ({}, {}): a triangle there \
@@ -418,7 +408,7 @@ fn no_outward(c: usize, x: &Crossing) -> Error {
 }
 
 /// One side's pushed curves of the cycles `subset`, made point by point from the crossings
-/// (as [`pushed_curves`] makes them, relative to the center).
+/// (as [`pushed_curves`] makes them, relative to the center); the grid reads each once.
 struct Pushed<'a> {
     positions: Points<'a>,
     prep: &'a Prepared<'a>,
@@ -435,7 +425,7 @@ impl crossings::Curves for Pushed<'_> {
     fn len(&self, c: usize) -> usize {
         self.prep.crossings[self.subset[c]].len()
     }
-    fn point(&self, c: usize, i: usize) -> V3 {
+    fn point(&self, c: usize, i: usize) -> Result<V3> {
         let x = &self.prep.crossings[self.subset[c]][i];
         let (p, m) = surface::pushed_point(
             self.positions,
@@ -444,12 +434,8 @@ impl crossings::Curves for Pushed<'_> {
             x,
             self.rel,
         )
-        .expect("pushed points are checked first");
-        if self.plus {
-            p
-        } else {
-            m
-        }
+        .ok_or_else(|| no_outward(self.subset[c], x))?;
+        Ok(if self.plus { p } else { m })
     }
 }
 
@@ -529,12 +515,13 @@ fn pair_failure(s: &crossings::Sums, li: usize, lj: usize, expected: i64) -> Opt
 ///   segments sharing a grid cell (about `C` when the loops are spread out, more where many
 ///   loops run on top of each other), and O(m^2) for the checks; all parallel.
 /// - memory: with [`Faces::Triangles`], `V / 8` bytes and 20 bytes per corner at a walk
-///   vertex (while the push-offs are made); 8 bytes per crossed edge; about 8 MiB for the
-///   grid (one strip at a time; the pushed and snapped points are made again each time they
-///   are read), 17 `m^2` bytes per chunk of grid cells (at most 256 MiB in all), and 32 `m^2`
-///   bytes of results; measured on the 1M-triangle lattice's basis (524K walk edges, 1.04M
-///   crossed edges, [`Faces::Rings`]): the step adds about 20 MiB to the resident set (the
-///   snapped points held and the corners collected, it added 100 MB).
+///   vertex (while the push-offs are made); 8 bytes per crossed edge; 48 bytes per crossed
+///   edge for the snapped points of both pushed curves (made once per pass, a store array:
+///   a spill file under a memory budget); about 8 MiB for the grid (one strip at a time),
+///   17 `m^2` bytes per chunk of grid cells (at most 256 MiB in all), and 32 `m^2` bytes of
+///   results; measured on the 1M-triangle lattice's basis (524K walk edges, 1.04M crossed
+///   edges, [`Faces::Rings`]): the step adds about 70 MiB to the resident set (20 MiB when
+///   the snapped points were made again at every read, for 2.5 to 3 times the time).
 /// - retries, rare, redo only the failing pairs' cycles.
 ///
 /// Measured on 2 cores, genus-176 lattices: 540 rings of 16 edges in 0.1 s; 452 walks of
@@ -694,12 +681,6 @@ fn linking_numbers_with(
             stats.retried_pairs += pending.len() as u64;
             s
         };
-        // Every pushed point is checked here; the grid then makes them again as it reads
-        // them rather than holding both curves of every cycle (48 bytes a crossing).
-        subset
-            .par_iter()
-            .map(|&c| check_pushed(positions, &prep, c, rel))
-            .collect::<Result<Vec<()>>>()?;
         let side = |plus: bool| Pushed {
             positions,
             prep: &prep,
@@ -712,6 +693,7 @@ fn linking_numbers_with(
             &side(true),
             dir,
             crossings::strip_records(store.working_memory()),
+            store,
         )?;
         stats.passes += 1;
         let local = |c: usize| {

@@ -28,10 +28,14 @@
 //! parallel in a few chunks per thread, each summing into its own integer matrix: the sums
 //! do not depend on the number of threads.
 
+mod snapped;
+
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::geometry::{cross, dot, norm, scale, V3};
+use crate::storage::Store;
+use snapped::Snapped;
 
 /// Snapped coordinates span `[0, 2^SNAP_BITS]`: differences fit in 51 bits and products of
 /// two differences in 102, well inside `i128`.
@@ -112,7 +116,8 @@ pub(super) struct Sums {
 }
 
 /// A snapped projected point: exact plane coordinates and the depth along `d`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
 struct Pt {
     x: i64,
     y: i64,
@@ -140,15 +145,12 @@ struct Chunk {
 /// other stay: each carries the depth at one end of a segment, and only the segment of
 /// length zero between them is skipped.
 ///
-/// The snapped points are made again whenever they are read, from the curves (which make
-/// their own points again from the push-offs' crossings): held, they would cost 24 bytes
-/// each, most of the linking step's memory on a long basis. What is kept is the curves cut
-/// in chunks of [`CHUNK`] input points with their x ranges, so that a strip of the grid
-/// makes again only the points of the chunks that reach it; the segments of a strip are
-/// held while the strip is counted.
+/// The snapped points are held once ([`Snapped`], a store array); beside them are kept the
+/// curves cut in chunks of [`CHUNK`] input points with their x ranges, so that a strip of the
+/// grid reads only the points of the chunks that reach it; the segments of a strip are held
+/// while the strip is counted.
 struct Family<'a> {
-    curves: &'a dyn Curves,
-    snap: &'a (dyn Fn(V3) -> Pt + Sync),
+    pts: &'a Snapped,
     /// Pieces of at most this extent.
     max: i64,
     chunks: Vec<Chunk>,
@@ -165,44 +167,40 @@ impl<'a> Family<'a> {
     /// is their mean extent. The split points are rounded to the integer grid, which moves
     /// the curve by at most one unit (`2^-50` of the span). Only one curve is held snapped
     /// at a time, per thread.
-    fn new(
-        curves: &'a dyn Curves,
-        snap: &'a (dyn Fn(V3) -> Pt + Sync),
-        max: i64,
-    ) -> Result<Family<'a>> {
+    fn new(pts: &'a Snapped, max: i64) -> Result<Family<'a>> {
         let mut f = Family {
-            curves,
-            snap,
+            pts,
             max,
             chunks: Vec::new(),
             segments: 0,
         };
         // Per curve: its piece points, segments of positive length, and chunks.
-        let laid: Vec<(u64, u64, Vec<Chunk>)> = (0..curves.count())
+        let laid: Vec<(u64, u64, Vec<Chunk>)> = (0..pts.count())
             .into_par_iter()
             .map(|c| {
-                let pts = f.closed(c);
+                // The closed curve has n + 1 points (none when n < 2).
+                let n = pts.len(c);
                 let (mut pieces, mut segments) = (0u64, 0u64);
                 let mut chunks = Vec::new();
-                for (j, w) in pts.windows(2).enumerate() {
+                for (j, (a, b)) in pts.segments(c).enumerate() {
                     if j % CHUNK == 0 {
                         chunks.push(Chunk {
                             curve: c as u32,
                             first: j as u32,
-                            last: (j + CHUNK).min(pts.len() - 1) as u32,
+                            last: (j + CHUNK).min(n) as u32,
                             min_x: i64::MAX,
                             max_x: i64::MIN,
                         });
                     }
                     let ch = chunks.last_mut().expect("a chunk");
-                    ch.min_x = ch.min_x.min(w[0].x).min(w[1].x);
-                    ch.max_x = ch.max_x.max(w[0].x).max(w[1].x);
-                    f.each_piece(w[0], w[1], |_, p, q| {
+                    ch.min_x = ch.min_x.min(a.x).min(b.x);
+                    ch.max_x = ch.max_x.max(a.x).max(b.x);
+                    f.each_piece(a, b, |_, p, q| {
                         segments += ((p.x, p.y) != (q.x, q.y)) as u64;
                         pieces += 1;
                     });
                 }
-                (pieces + !pts.is_empty() as u64, segments, chunks)
+                (pieces + (n >= 2) as u64, segments, chunks)
             })
             .collect();
         let total: u64 = laid.iter().map(|l| l.0).sum();
@@ -220,15 +218,10 @@ impl<'a> Family<'a> {
         Ok(f)
     }
 
-    /// Curve `c` snapped and closed.
-    fn closed(&self, c: usize) -> Vec<Pt> {
-        closed(self.curves, c, self.snap)
-    }
-
     /// Input point `j` of curve `c` snapped, `j` up to the closing point.
+    #[inline]
     fn input(&self, c: usize, j: usize) -> Pt {
-        let n = self.curves.len(c);
-        (self.snap)(self.curves.point(c, if j == n { 0 } else { j }))
+        self.pts.input(c, j)
     }
 
     /// The number of pieces of the segment `a b` (at least one).
@@ -286,15 +279,15 @@ impl<'a> Family<'a> {
     }
 }
 
-/// Closed polylines, read point by point (so that pushed curves need not be stored: their
-/// points are made again from the crossings each time they are read).
+/// Closed polylines, read point by point, once per call (pushed curves are made from the
+/// crossings as they are read, and held only as the snapped points of [`Snapped`]).
 pub(super) trait Curves: Sync {
     /// The number of curves.
     fn count(&self) -> usize;
     /// The number of points of curve `c`.
     fn len(&self, c: usize) -> usize;
-    /// Point `i` of curve `c`.
-    fn point(&self, c: usize, i: usize) -> V3;
+    /// Point `i` of curve `c` (an error when it cannot be made).
+    fn point(&self, c: usize, i: usize) -> Result<V3>;
 }
 
 impl Curves for Vec<Vec<V3>> {
@@ -304,19 +297,9 @@ impl Curves for Vec<Vec<V3>> {
     fn len(&self, c: usize) -> usize {
         self[c].len()
     }
-    fn point(&self, c: usize, i: usize) -> V3 {
-        self[c][i]
+    fn point(&self, c: usize, i: usize) -> Result<V3> {
+        Ok(self[c][i])
     }
-}
-
-/// Curve `c` of `f` snapped by `snap` and closed by repeating its first point; empty for a
-/// curve of fewer than two points.
-fn closed<F: Curves + ?Sized>(f: &F, c: usize, snap: impl Fn(V3) -> Pt) -> Vec<Pt> {
-    let n = f.len(c);
-    if n < 2 {
-        return Vec::new();
-    }
-    (0..n).chain([0]).map(|i| snap(f.point(c, i))).collect()
 }
 
 /// The extent of the segment `a b`: the larger of its x and y extents.
@@ -373,14 +356,15 @@ fn perturbed_sign(o: i128, a: Pt, b: Pt, shift: i64) -> i64 {
 /// With `N` segments in all (at most `1.25 N` pieces after splitting) and `T` segment pairs
 /// sharing a grid cell: O(N log N + T) time (parallel); `T` is about `N` for curves spread
 /// over the surface, and grows with the square of the number of curves running on top of
-/// each other in projection. Memory, beyond the input (which is read point by point, never
-/// copied): 40 bytes per chunk of 64 input points, and for one strip of columns at a time
-/// (at most about 2^18 grid records, fewer under a memory budget) 12 bytes per record and
-/// 56 bytes per segment (about three records each): about 8 MiB at most; and `17 rows cols` bytes per chunk of cells, the chunk count
-/// chosen to keep these matrices within 256 MiB. Every input point is read about six times
-/// (the snapped points are made again rather than held: 24 bytes each); on the 1M-triangle
-/// lattice's basis (1.04M crossings) that is 1.8 times the time of holding them, for half
-/// the linking step's memory.
+/// each other in projection. Memory, beyond the input (which is read point by point, once):
+/// 24 bytes per input point for the snapped points (store arrays, in spill files under a
+/// memory budget), 40 bytes per chunk of 64 input points, and for one strip of columns at a
+/// time (at most about 2^18 grid records, fewer under a memory budget) 12 bytes per record
+/// and 56 bytes per segment (about three records each): about 8 MiB at most; and
+/// `17 rows cols` bytes per chunk of cells, the chunk count chosen to keep these matrices
+/// within 256 MiB. The snapped points are read about six times; made again at each read
+/// instead of held, they cost 2.5 to 3 times the linking step's time on the 1M-triangle
+/// lattice's basis (1.04M crossings).
 ///
 /// The strips are cut at about `strip_records` grid records ([`strip_records`] of the
 /// working memory); the sums do not depend on it.
@@ -389,11 +373,15 @@ pub(super) fn crossing_sums(
     plus: &impl Curves,
     dir: V3,
     strip_records: u64,
+    store: &Store,
 ) -> Result<Sums> {
     let (e1, e2, d) = frame(dir);
     // Points projected as they are read: (x, y, depth) in the frame (e1, e2, d).
     let project = |p: V3| [dot(p, e1), dot(p, e2), dot(p, d)];
-    let (lo, hi) = bounding_box(minus, plus, &project);
+    let (mut sm, (lo_m, hi_m)) = Snapped::project(minus, &project, store)?;
+    let (mut sp, (lo_p, hi_p)) = Snapped::project(plus, &project, store)?;
+    let lo = [0, 1, 2].map(|k| lo_m[k].min(lo_p[k]));
+    let hi = [0, 1, 2].map(|k| hi_m[k].max(hi_p[k]));
     let (rows, cols) = (minus.count(), plus.count());
     let empty = || Sums {
         cols,
@@ -420,25 +408,22 @@ pub(super) fn crossing_sums(
     // The cell side: the mean extent of the snapped segments (the larger of the x and y
     // extents). At a given density the pairs tested grow like (side + extent)^4 / side^2,
     // least at side = extent; larger cells cost more tests, smaller ones more records
-    // (measured: twice or half this side is 30% slower on dense inputs). The snapped curves
-    // are made again, one at a time, as the families are laid out: holding them all would
-    // cost 24 bytes a point.
-    let snap_pt = |p: V3| {
-        let p = project(p);
-        Pt {
-            x: ((p[0] - lo[0]) * snap).round() as i64,
-            y: ((p[1] - lo[1]) * snap).round() as i64,
-            z: p[2],
-        }
+    // (measured: twice or half this side is 30% slower on dense inputs).
+    let snap_xy = |x: f64, y: f64| {
+        (
+            ((x - lo[0]) * snap).round() as i64,
+            ((y - lo[1]) * snap).round() as i64,
+        )
     };
+    sm.snap(&snap_xy);
+    sp.snap(&snap_xy);
     let (count, total_extent) = (0..rows)
         .into_par_iter()
-        .map(|c| (minus as &dyn Curves, c))
-        .chain((0..cols).into_par_iter().map(|c| (plus as &dyn Curves, c)))
+        .map(|c| (&sm, c))
+        .chain((0..cols).into_par_iter().map(|c| (&sp, c)))
         .map(|(f, c)| {
-            closed(f, c, snap_pt)
-                .windows(2)
-                .map(|w| extent(w[0], w[1]))
+            f.segments(c)
+                .map(|(a, b)| extent(a, b))
                 .filter(|&e| e > 0)
                 .fold((0u64, 0u128), |(n, l), e| (n + 1, l + e as u128))
         })
@@ -447,8 +432,8 @@ pub(super) fn crossing_sums(
         return Ok(empty());
     }
     let side = ((total_extent / count as u128) as i64).max(MIN_CELL);
-    let fm = Family::new(minus, &snap_pt, SPLIT * side)?;
-    let fp = Family::new(plus, &snap_pt, SPLIT * side)?;
+    let fm = Family::new(&sm, SPLIT * side)?;
+    let fp = Family::new(&sp, SPLIT * side)?;
     let (nm, np) = (fm.segments, fp.segments);
     let nseg = nm + np;
     if nm == 0 || np == 0 {
@@ -481,41 +466,6 @@ pub(super) fn crossing_sums(
     }
     out.stats.segments = nseg;
     Ok(out)
-}
-
-/// The bounding box `(lo, hi)` of both families' points mapped by `project`; `lo > hi` when
-/// there are no points.
-fn bounding_box(
-    minus: &dyn Curves,
-    plus: &dyn Curves,
-    project: &(dyn Fn(V3) -> [f64; 3] + Sync),
-) -> ([f64; 3], [f64; 3]) {
-    let bounds = |f: &dyn Curves| -> Vec<([f64; 3], [f64; 3])> {
-        (0..f.count())
-            .into_par_iter()
-            .map(|c| {
-                let mut lo = [f64::INFINITY; 3];
-                let mut hi = [f64::NEG_INFINITY; 3];
-                for i in 0..f.len(c) {
-                    let p = project(f.point(c, i));
-                    for k in 0..3 {
-                        lo[k] = lo[k].min(p[k]);
-                        hi[k] = hi[k].max(p[k]);
-                    }
-                }
-                (lo, hi)
-            })
-            .collect()
-    };
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for (l, h) in bounds(minus).into_iter().chain(bounds(plus)) {
-        for k in 0..3 {
-            lo[k] = lo[k].min(l[k]);
-            hi[k] = hi[k].max(h[k]);
-        }
-    }
-    (lo, hi)
 }
 
 /// Strips of grid columns `(first, last)`, each with about `strip_records` records (at

@@ -20,7 +20,14 @@ fn circle(c: V3, e1: V3, e2: V3, r: f64, n: usize) -> Vec<V3> {
 const DIR: V3 = [0.3, 0.5, 0.8];
 
 fn sums(minus: &[Vec<V3>], plus: &[Vec<V3>], dir: V3) -> Sums {
-    crossing_sums(&minus.to_vec(), &plus.to_vec(), dir, STRIP_RECORDS).unwrap()
+    crossing_sums(
+        &minus.to_vec(),
+        &plus.to_vec(),
+        dir,
+        STRIP_RECORDS,
+        &Store::in_memory(),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -145,14 +152,20 @@ fn strips_add_up_to_the_whole_grid() {
             .collect()
     };
     let (minus, plus) = (rings(0.0, 8, false), rings(0.75, 8, true));
-    let s = crossing_sums(&minus, &plus, DIR, 16).unwrap();
+    let s = crossing_sums(&minus, &plus, DIR, 16, &Store::in_memory()).unwrap();
     assert!(s.stats.strips > 4, "{:?}", s.stats);
     assert_eq!(s.over, s.under);
     let mut linked = 0;
     for i in 0..8 {
         for j in 0..8 {
-            let one = crossing_sums(&minus[i..=i].to_vec(), &plus[j..=j].to_vec(), DIR, u64::MAX)
-                .unwrap();
+            let one = crossing_sums(
+                &minus[i..=i].to_vec(),
+                &plus[j..=j].to_vec(),
+                DIR,
+                u64::MAX,
+                &Store::in_memory(),
+            )
+            .unwrap();
             assert_eq!(one.stats.strips, 1);
             assert_eq!(one.over[0], s.over[i * 8 + j], "pair {i} {j}");
             linked += (one.over[0] != 0) as usize;
