@@ -28,6 +28,7 @@
 //! parallel in a few chunks per thread, each summing into its own integer matrix: the sums
 //! do not depend on the number of threads.
 
+mod records;
 mod snapped;
 
 use rayon::prelude::*;
@@ -636,8 +637,7 @@ fn strip_sums<I: Iterator<Item = (u32, u32)>>(
                 });
             }
         });
-    // Records are unique, so the sorted order is a function of the input.
-    entries.par_sort_unstable();
+    let entries = records::sorted(entries);
 
     // Cells with segments of both families: (first record, first plus record, end).
     let cells = mixed_cells(&entries);
