@@ -86,8 +86,10 @@ pub fn classify_bounded(
     let lengths: Vec<f64> = basis.iter().map(|w| walk::length(positions, w)).collect();
     let handles = choose(&forms.plus, &lengths, genus, "handle")?;
     let tunnels = choose(&forms.minus, &lengths, genus, "tunnel")?;
+    // One sum per combination, in parallel (each sorts its terms' edges).
     let to_walks = |c: Vec<Vec<usize>>| -> Vec<Chosen> {
-        c.into_iter()
+        use rayon::prelude::*;
+        c.into_par_iter()
             .map(|terms| Chosen {
                 walks: sum_walks(terms.iter().map(|&i| basis[i].as_slice())),
                 terms,
@@ -211,8 +213,16 @@ pub fn sum_walks<'a>(walks: impl Iterator<Item = &'a [u32]>) -> Vec<Vec<u32>> {
     }
     adj.sort_unstable();
     let mut used = vec![false; odd.len()];
-    let mut cursor: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
-    let start_of = |v: u32| adj.partition_point(|x| x.0 < v);
+    // Each vertex's next unused edge: a cursor per vertex of `adj`, found by binary search
+    // among the vertices in order.
+    let mut vertices: Vec<u32> = adj.iter().map(|x| x.0).collect();
+    vertices.dedup();
+    let mut cursor: Vec<usize> = Vec::with_capacity(vertices.len());
+    for (i, x) in adj.iter().enumerate() {
+        if i == 0 || adj[i - 1].0 != x.0 {
+            cursor.push(i);
+        }
+    }
     let mut out = Vec::new();
     for e0 in 0..odd.len() {
         if used[e0] {
@@ -223,7 +233,7 @@ pub fn sum_walks<'a>(walks: impl Iterator<Item = &'a [u32]>) -> Vec<Vec<u32>> {
         let mut stack = vec![start];
         let mut circuit: Vec<u32> = Vec::new();
         while let Some(&v) = stack.last() {
-            let pos = cursor.entry(v).or_insert_with(|| start_of(v));
+            let pos = &mut cursor[vertices.partition_point(|&x| x < v)];
             while *pos < adj.len() && adj[*pos].0 == v && used[adj[*pos].2] {
                 *pos += 1;
             }
