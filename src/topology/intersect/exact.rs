@@ -122,11 +122,15 @@ pub struct Grid {
     scale: f64,
 }
 
-/// The plane of a grid triangle `a, b, c`: the normal `n = (b - a) x (c - a)` and `n . a`.
+/// The plane of a grid triangle `a, b, c`: the normal `n = (b - a) x (c - a)` and `n . a`;
+/// for a plane normal to axis `k` (most of a voxel or CAD surface), `k` with `a[k]` and
+/// the sign of `n[k]`, which decide a point's side with one comparison.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct GridPlane {
     n: [i128; 3],
     offset: i128,
+    /// `Some((k, a[k], sign of n[k]))` when `n` is along axis `k`.
+    along: Option<(usize, i64, i8)>,
 }
 
 fn sign_i(x: i128) -> i8 {
@@ -241,11 +245,23 @@ impl Kernel for Grid {
             u[0] * v[1] - u[1] * v[0],
         ];
         let offset = (0..3).map(|k| n[k] * t[0][k] as i128).sum();
-        GridPlane { n, offset }
+        let zero = n.map(|x| x == 0);
+        let along = match zero {
+            [false, true, true] => Some(0),
+            [true, false, true] => Some(1),
+            [true, true, false] => Some(2),
+            _ => None,
+        }
+        .map(|k| (k, t[0][k], sign_i(n[k])));
+        GridPlane { n, offset, along }
     }
 
     fn side(plane: &GridPlane, _: &[[i64; 3]; 3], q: [i64; 3]) -> i8 {
-        // orient3d(a, b, c, q) = det[a - q; b - q; c - q] = -n . (q - a) = n . a - n . q.
+        // orient3d(a, b, c, q) = det[a - q; b - q; c - q] = -n . (q - a) = n . a - n . q,
+        // which is n[k] * (a[k] - q[k]) for a normal along axis k.
+        if let Some((k, at, s)) = plane.along {
+            return s * (at.cmp(&q[k]) as i8);
+        }
         let nq: i128 = (0..3).map(|k| plane.n[k] * q[k] as i128).sum();
         sign_i(plane.offset - nq)
     }

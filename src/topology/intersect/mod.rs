@@ -76,6 +76,7 @@ pub const LEAF: usize = 8;
 /// box, and a leaf it finds is loaded once for the whole block (a query per leaf walked the
 /// top of the tree eight times as often, and loaded its neighbours as often).
 const BLOCK: usize = 16;
+const _: () = assert!(BLOCK <= 32, "a block's leaves are the bits of a u32");
 
 /// Below this many leaves, a subtree is built on one thread.
 const SEQUENTIAL_LEAVES: usize = 256;
@@ -502,7 +503,19 @@ impl Context<'_> {
         }
         let whole = box_of(&mine[..bounds[count]]);
         let mut other = [Loaded::<K>::default(); LEAF];
-        self.query(root, &whole.0, &whole.1, leaves.end - 1, &mut |j| {
+        self.query(root, &whole.0, &whole.1, leaves.end - 1, &mut |j, b| {
+            // The block's leaves that leaf j's box meets (its `f32` box holds its
+            // triangles'): only their triangles can meet j's.
+            let jb = (
+                [b[0], b[1], b[2]].map(f64::from),
+                [b[3], b[4], b[5]].map(f64::from),
+            );
+            let near: u32 = (0..count)
+                .filter(|&x| box_meets(&jb, &boxes[x]))
+                .fold(0, |m, x| m | 1 << x);
+            if near == 0 {
+                return;
+            }
             let k = self.load(j, &mut other);
             for t in &mut other[..k] {
                 if !box_meets(&(t.lo, t.hi), &whole) {
@@ -510,7 +523,7 @@ impl Context<'_> {
                 }
                 let mut prepared = false;
                 let tb = (t.lo, t.hi);
-                for x in (0..count).filter(|&x| box_meets(&tb, &boxes[x])) {
+                for x in (0..count).filter(|&x| near >> x & 1 == 1 && box_meets(&tb, &boxes[x])) {
                     for s in leaf(x) {
                         if boxes_meet(s, t) {
                             if !prepared {
@@ -526,15 +539,15 @@ impl Context<'_> {
         acc
     }
 
-    /// Calls `f` with every leaf `j > after` of `root` whose box meets `[lo, hi]`, in
-    /// increasing order.
+    /// Calls `f` with every leaf `j > after` of `root` whose box meets `[lo, hi]`, and that
+    /// box, in increasing order.
     fn query(
         &self,
         root: &Node,
         lo: &[f64; 3],
         hi: &[f64; 3],
         after: usize,
-        f: &mut impl FnMut(usize),
+        f: &mut impl FnMut(usize, &[f32; 6]),
     ) {
         // The query box rounded outward to `f32`, like the tree's: it lets through every
         // node the exact comparison would (and perhaps a few more, which the triangles'
@@ -554,7 +567,7 @@ impl Context<'_> {
                 continue;
             }
             if r - l == 1 {
-                f(l);
+                f(l, &root.nodes[at]);
                 continue;
             }
             let kl = (r - l) / 2;
