@@ -69,14 +69,14 @@ pub fn minimum_budget(vertices: u64, faces: u64) -> u64 {
 /// [`minimum_budget`] as a check: `budget` when it is at least the minimum for the mesh.
 ///
 /// # Errors
-/// [`Error::Options`](crate::Error::Options) naming the budget, the minimum and the mesh's
+/// [`Error::Options`](crate::error::Error::Options) naming the budget, the minimum and the mesh's
 /// counts when it is below.
-pub fn require_minimum(budget: u64, vertices: u64, faces: u64) -> crate::Result<u64> {
+pub fn require_minimum(budget: u64, vertices: u64, faces: u64) -> crate::error::Result<u64> {
     let min = minimum_budget(vertices, faces);
     if budget >= min {
         return Ok(budget);
     }
-    Err(crate::Error::Options(format!(
+    Err(crate::error::Error::Options(format!(
         "memory budget {} is below the minimum {} for this mesh ({vertices} vertices, {faces} \
          faces); give --memory-budget {} or more",
         show_size(budget),

@@ -458,8 +458,8 @@ impl Classes {
 mod tests {
     use super::*;
     use crate::annotation::{self, Annotation};
+    use crate::mesh::Mesh;
     use crate::topology::{components, surface::Surface};
-    use crate::Mesh;
     use hantun_gen::{GridParams, Shape, TorusParams};
 
     fn surface_of(s: &Shape) -> Surface {

@@ -133,7 +133,7 @@ pub fn self_intersections(mesh: &Mesh) -> SelfIntersections {
 }
 
 /// [`self_intersections`] of the triangles over positions of either precision (a
-/// [`crate::CompactMesh`]'s), scratch arrays from `store`.
+/// [`crate::mesh::CompactMesh`]'s), scratch arrays from `store`.
 pub fn self_intersections_of(
     positions: Points,
     triangles: &[[VertexId; 3]],
