@@ -900,3 +900,51 @@ fn read_ascii(
     }
     Ok(mesh)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEADER: &str = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n\
+        property float x\nproperty float y\nproperty float z\nelement face 1\n\
+        property list uchar int vertex_indices\nend_header\n";
+
+    fn triangle(corners: [i32; 3]) -> Vec<u8> {
+        let mut bytes = HEADER.as_bytes().to_vec();
+        for p in [[0f32, 0., 0.], [1., 0., 0.], [0., 1., 0.]] {
+            for c in p {
+                bytes.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        bytes.push(3);
+        for c in corners {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+        bytes
+    }
+
+    #[test]
+    fn header_counts_name_the_vertex_and_face_elements() {
+        assert_eq!(header_counts(HEADER.as_bytes()), Some((3, 1)));
+        let cloud = "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\n\
+                     property float y\nproperty float z\nend_header\n";
+        assert_eq!(header_counts(cloud.as_bytes()), Some((5, 0)));
+        assert_eq!(header_counts(b"OFF\n3 1 0\n"), None);
+    }
+
+    #[test]
+    fn a_binary_body_is_read_and_a_bad_index_is_named() {
+        let path = Path::new("t.ply");
+        let store = Store::in_memory();
+        let mesh = parse(&triangle([0, 1, 2]), path, &store).unwrap();
+        assert_eq!(mesh.vertex_count(), 3);
+        assert_eq!(mesh.triangles.len(), 1);
+        assert_eq!(mesh.positions[1], [1.0, 0.0, 0.0]);
+        let err = parse(&triangle([0, 1, 7]), path, &store)
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("t.ply"), "{err}");
+        assert!(err.contains("face 0"), "{err}");
+        assert!(err.contains('7'), "{err}");
+    }
+}
