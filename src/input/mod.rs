@@ -207,8 +207,7 @@ pub fn header_counts(path: &Path, format: Option<Format>) -> Option<(u64, u64)> 
         return None;
     }
     let bytes = Bytes::open(path).ok()?;
-    let gz_name = path.to_string_lossy().to_ascii_lowercase().ends_with(".gz");
-    let gz = gz_name || bytes.starts_with(&[0x1f, 0x8b]);
+    let gz = is_gzip(path, &bytes);
     // Each record takes a few bytes; gzip expands data at most about a thousandfold.
     let cap = bytes.len() as u64 / 6 * if gz { 1032 } else { 1 };
     let mut head = Vec::new();
@@ -233,6 +232,11 @@ pub fn header_counts(path: &Path, format: Option<Format>) -> Option<(u64, u64)> 
     Some((v.min(cap), f.min(cap)))
 }
 
+/// Whether `bytes` are gzip data: the magic bytes, or a `.gz` name.
+fn is_gzip(path: &Path, bytes: &[u8]) -> bool {
+    path.to_string_lossy().to_ascii_lowercase().ends_with(".gz") || bytes.starts_with(&[0x1f, 0x8b])
+}
+
 /// Decodes `bytes`, decompressing them first when they are gzip data (the magic bytes, or a
 /// `.gz` name); positions narrowed where exact when `narrow` says so.
 fn read_bytes_report(
@@ -242,8 +246,7 @@ fn read_bytes_report(
     store: &Store,
     narrow: bool,
 ) -> Result<(CompactMesh, ReadReport)> {
-    let gz_name = path.to_string_lossy().to_ascii_lowercase().ends_with(".gz");
-    let (mut mesh, report) = if gz_name || bytes.starts_with(&[0x1f, 0x8b]) {
+    let (mut mesh, report) = if is_gzip(path, bytes) {
         let plain = gunzip(bytes, path, store)?;
         let (mesh, mut report) = decode(&plain, path, format, store, narrow)?;
         report.compressed = true;
